@@ -9,17 +9,16 @@ reaction to an applied tool force (and, with `settings { effort body }`, the age
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
 import pinocchio as pin
 
-from compiler.cost_table import Reach
-from compiler.dexterity import ReachProblem, ReachResult
+from compiler.dexterity import ReachProblem, ReachResult, TcpReach
 from compiler.diagnostics import Collector
-from compiler.kinematics import AgentModel, ModelError, read_urdf, transform
+from compiler.kinematics import AgentKind, AgentModel, ModelError, read_urdf, transform
 from compiler.spec import Agent, Spec, Vec3
 
 GRAVITY = 9.81
@@ -110,14 +109,6 @@ def _chain_joints(entry: LoadedAgent, tcp: str) -> tuple[str, ...]:
     return names
 
 
-def _hand_tcp(entry: LoadedAgent, hand: str | None) -> str:
-    if hand is not None:
-        for tcp in entry.tcps:
-            if tcp.startswith(hand):
-                return tcp
-    return entry.tcps[0]
-
-
 def reach_problems(spec: Spec, loaded: Mapping[str, LoadedAgent]) -> list[ReachProblem]:
     """One problem per (agent, pose) that any task's chain uses."""
     poses: list[str] = []
@@ -147,7 +138,13 @@ def reach_problems(spec: Spec, loaded: Mapping[str, LoadedAgent]) -> list[ReachP
 
 
 class AgentBodies:
-    """`compiler.cost.Kinematics` over loaded models and reachability results."""
+    """`compiler.cost.Kinematics` over loaded models and reachability results.
+
+    Every configuration it hands out is a valid IK solution (compiler.ik.solve_target: multi-start,
+    placo, validated by forward kinematics) at exactly the target asked for; where there is none
+    it says so with an empty list, and the cost stage turns that into an infinite cost with a
+    reason. Nothing here falls back to a nearby or differently oriented answer.
+    """
 
     def __init__(
         self,
@@ -158,10 +155,76 @@ class AgentBodies:
         self.spec = spec
         self.loaded = loaded
         self.results = reach
-        self._solvers: dict[tuple[str, str], object] = {}
+        self._limits: dict[str, np.ndarray] = {}
+        self._chains: dict[tuple[str, str], tuple[int, ...]] = {}
 
-    def reach(self, agent: str, pose: str) -> Reach:
-        return self.results[(agent, pose)].to_reach()
+    # -- hands and poses -----------------------------------------------------------------------
+
+    def tcps(self, agent: str) -> tuple[str, ...]:
+        return self.loaded[agent].tcps
+
+    def hand(self, agent: str, tcp: str) -> str | None:
+        entry = self.loaded[agent]
+        if entry.agent.kind != "human":
+            return None
+        return "left" if "left" in tcp else "right" if "right" in tcp else tcp
+
+    def pose_reach(self, agent: str, pose: str, tcp: str) -> TcpReach:
+        return self.results[(agent, pose)].tcps[tcp]
+
+    def pose_configurations(self, agent: str, pose: str,
+                            tcps: Sequence[str]) -> list[dict[str, float]]:
+        """Every valid IK solution with these TCPs at the pose (its orientation, if it has one)."""
+        entry = self.loaded[agent]
+        model = entry.model
+        if len(tcps) == 1:
+            answer = self.pose_reach(agent, pose, tcps[0])
+            return [model.q_dict(model.q_vector(values)) for values in answer.solutions]
+        placement = self.spec.poses[pose]
+        rotation = rotation_of(placement.placement.rpy) if placement.oriented else None
+        return self.path_configurations(agent, tcps, placement.placement.position, rotation,
+                                        pose=pose)
+
+    def path_configurations(self, agent: str, tcps: Sequence[str], position: Vec3,
+                            rotation: np.ndarray | None,
+                            pose: str | None = None) -> list[dict[str, float]]:
+        """Every valid IK solution with these TCPs at a world position (and orientation).
+
+        One TCP: compiler.ik.solve_target from the chain's seeds. Two (a human's hands on one
+        part): each hand's solutions first, then placo with both frame tasks from each solution of
+        the first hand, the second hand's own joints taken from its solution nearest in the
+        shared (torso) joints; validated for both frames at once.
+        """
+        from compiler.dexterity import _solvers, candidates
+        from compiler.ik import LoopSettings, Tolerances, pair_solutions
+
+        entry = self.loaded[agent]
+        world_to_agent = np.linalg.inv(transform(entry.agent.base))
+        local = (world_to_agent @ np.array([*position, 1.0]))[:3]
+        local_rotation = None if rotation is None else world_to_agent[:3, :3] @ rotation
+        model = entry.model
+        singles: list[list[np.ndarray]] = []
+        for tcp in tcps:
+            if pose is not None:
+                answer = self.pose_reach(agent, pose, tcp)
+                singles.append([model.q_vector(values) for values in answer.solutions])
+                continue
+            s = _solvers(entry.urdf, entry.agent.kind, entry.source, tcp, Tolerances(),
+                         LoopSettings())
+            singles.append(candidates(s, local, local_rotation))
+        if len(tcps) == 1:
+            return [model.q_dict(q) for q in singles[0]]
+        pair = _pair_solver(entry.urdf, entry.agent.kind, entry.source, tuple(tcps))
+        return [model.q_dict(q) for q in pair_solutions(pair, singles[0], singles[1], local,
+                                                        local_rotation)]
+
+    def tcp_rotation(self, agent: str, q: Mapping[str, float], tcp: str) -> np.ndarray:
+        """The world orientation of a TCP at a configuration."""
+        entry = self.loaded[agent]
+        frame = entry.model.frame_pose(entry.model.q_vector(q), tcp)
+        return np.asarray(transform(entry.agent.base)[:3, :3] @ frame[:3, :3])
+
+    # -- joints --------------------------------------------------------------------------------
 
     def fatigue_joints(self, agent: str) -> tuple[str, ...]:
         entry = self.loaded[agent]
@@ -170,9 +233,8 @@ class AgentBodies:
             joints.extend(j for j in _chain_joints(entry, tcp) if j not in joints)
         return tuple(joints)
 
-    def arm_joints(self, agent: str, hand: str | None) -> tuple[str, ...]:
-        entry = self.loaded[agent]
-        return _chain_joints(entry, _hand_tcp(entry, hand))
+    def arm_joints(self, agent: str, tcp: str) -> tuple[str, ...]:
+        return _chain_joints(self.loaded[agent], tcp)
 
     def effort_limits(self, agent: str) -> dict[str, float]:
         model = self.loaded[agent].model.model
@@ -182,65 +244,81 @@ class AgentBodies:
             out[joint] = float(model.effortLimit[model.idx_vs[jid]])
         return out
 
-    def configuration_at(
-        self, agent: str, position: Vec3, hand: str | None
-    ) -> dict[str, float] | None:
-        """IK with the TCP at a world point, keeping the orientation it had at the nearest pose.
+    # -- torques -------------------------------------------------------------------------------
 
-        A transport carries the part without turning it, so the orientation of the representative
-        configuration at the start pose is held along the path.
+    def _static(self, agent: str, q: Mapping[str, float], tcps: Sequence[str], load: float,
+                force: float) -> tuple[np.ndarray, np.ndarray]:
+        """(J^T f_ext summed over the TCPs, g(q)) as model.nv vectors, the agent in the world.
+
+        The load's weight and the applied force are shared evenly between the TCPs; the force
+        acts along each TCP's z axis (the tool axis, into the work).
         """
-        from compiler.ik import LoopSettings, PlacoIK, Tolerances
-
-        entry = self.loaded[agent]
-        tcp = _hand_tcp(entry, hand)
-        key = (agent, tcp)
-        solver = self._solvers.get(key)
-        if solver is None:
-            solver = PlacoIK(entry.model, entry.model.chain(tcp), Tolerances(), LoopSettings())
-            self._solvers[key] = solver
-        assert isinstance(solver, PlacoIK)
-        world_to_agent = np.linalg.inv(transform(entry.agent.base))
-        target = np.eye(4)
-        target[:3, 3] = (world_to_agent @ np.array([*position, 1.0]))[:3]
-        orientation = self._reference_orientation(agent, tcp, position)
-        if orientation is not None:
-            target[:3, :3] = orientation
-        q = solver.solve(target)
-        return entry.model.q_dict(q) if q is not None else None
-
-    def _reference_orientation(self, agent: str, tcp: str, position: Vec3) -> np.ndarray | None:
-        entry = self.loaded[agent]
-        best: tuple[float, np.ndarray] | None = None
-        for (name, pose), result in self.results.items():
-            if name != agent or not result.q or result.tcp != tcp:
-                continue
-            where = np.asarray(self.spec.poses[pose].placement.position)
-            distance = float(np.linalg.norm(where - np.asarray(position)))
-            if best is None or distance < best[0]:
-                frame = entry.model.frame_pose(entry.model.q_vector(result.q), tcp)
-                best = (distance, frame[:3, :3])
-        return None if best is None else best[1]
-
-    def torques(
-        self, agent: str, q: Mapping[str, float], hand: str | None, load: float, force: float
-    ) -> dict[str, float]:
         entry = self.loaded[agent]
         model = entry.model
-        tcp = _hand_tcp(entry, hand)
-        joints = _chain_joints(entry, tcp)
         model.place(q, entry.agent.base)
         pm, data = model.model, model.data
         config = np.asarray(model.robot.state.q).copy()
-        fid = pm.getFrameId(tcp)
-        jacobian = pin.computeFrameJacobian(pm, data, config, fid, pin.LOCAL_WORLD_ALIGNED)
+        share = 1.0 / len(tcps)
+        external = np.zeros(pm.nv)
+        pin.computeJointJacobians(pm, data, config)
         pin.updateFramePlacements(pm, data)
-        tool_axis = np.asarray(data.oMf[fid].rotation)[:, 2]
-        f_ext = np.array([0.0, 0.0, -load * GRAVITY]) - force * tool_axis
-        tau = jacobian[:3].T @ f_ext
-        if self.spec.settings.effort == "body":
-            tau = tau - pin.computeGeneralizedGravity(pm, data, config)
-        out: dict[str, float] = {}
-        for joint in joints:
-            out[joint] = float(tau[pm.idx_vs[pm.getJointId(joint)]])
-        return out
+        for tcp in tcps:
+            fid = pm.getFrameId(tcp)
+            jacobian = pin.getFrameJacobian(pm, data, fid, pin.LOCAL_WORLD_ALIGNED)
+            tool_axis = np.asarray(data.oMf[fid].rotation)[:, 2]
+            f_ext = share * (np.array([0.0, 0.0, -load * GRAVITY]) - force * tool_axis)
+            external += jacobian[:3].T @ f_ext
+        gravity = np.asarray(pin.computeGeneralizedGravity(pm, data, config)).copy()
+        return external, gravity
+
+    def torques(self, agent: str, q: Mapping[str, float], tcps: Sequence[str], load: float,
+                force: float) -> dict[str, float]:
+        """Static torques on every fatigue joint: tau = J(q)^T f_ext (Nm), minus g(q) with
+        `settings { effort body }`."""
+        external, gravity = self._static(agent, q, tcps, load, force)
+        tau = external - gravity if self.spec.settings.effort == "body" else external
+        pm = self.loaded[agent].model.model
+        return {j: float(tau[pm.idx_vs[pm.getJointId(j)]]) for j in self.fatigue_joints(agent)}
+
+    def static_effort(self, agent: str, q: Mapping[str, float], tcps: Sequence[str], load: float,
+                      force: float) -> float:
+        """How hard the posture is to hold: sum |tau_i| / tau_max,i over the joints that move the
+        TCPs (a human's trunk and arm), with tau the static torque of the body's own weight,
+        the load and the force together. The ergonomic choice among valid postures minimises it
+        (docs/paper.md: why this score)."""
+        external, gravity = self._static(agent, q, tcps, load, force)
+        entry = self.loaded[agent]
+        pm = entry.model.model
+        limits = self._limits.get(agent)
+        if limits is None:
+            limits = np.where(pm.effortLimit > 0.0, pm.effortLimit, 1.0)
+            self._limits[agent] = limits
+        indices = sorted({i for tcp in tcps for i in self._chain_velocity_indices(agent, tcp)})
+        total = (external - gravity)[indices]
+        return float(np.sum(np.abs(total) / limits[indices]))
+
+    def _chain_velocity_indices(self, agent: str, tcp: str) -> tuple[int, ...]:
+        key = (agent, tcp)
+        found = self._chains.get(key)
+        if found is None:
+            model = self.loaded[agent].model
+            pm = model.model
+            found = tuple(pm.idx_vs[pm.getJointId(j.name)] for j in model.chain(tcp).joints)
+            self._chains[key] = found
+        return found
+
+
+def rotation_of(rpy: Vec3) -> np.ndarray:
+    from compiler.kinematics import rotation
+
+    return rotation(rpy)
+
+
+@lru_cache(maxsize=8)
+def _pair_solver(urdf: str, kind: AgentKind, source: str, tcps: tuple[str, ...]) -> object:
+    from compiler.dexterity import _agent
+    from compiler.ik import LoopSettings, PlacoPairIK, Tolerances
+
+    model = _agent(urdf, kind, source)
+    return PlacoPairIK(model, (model.chain(tcps[0]), model.chain(tcps[1])), Tolerances(),
+                       LoopSettings())

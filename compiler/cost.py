@@ -8,58 +8,107 @@ term takes V (eq. 6) at the end of the chain: fatigue carries through the chain'
 by segment (eq. 5), because the same joints hold the part from pickup to place; summing a separate
 |log(1 - V)| per skill would count the early seconds of a long carry several times.
 
+One hand per chain. A human does a task's whole chain with one hand (a part picked up with the
+right hand is carried and placed with it), or with both when a skill of the chain says `both
+hands`; every hand is tried and `pick_hand` takes the cheaper (the tie rule is stated there,
+once). D and V are that hand's: D of eq. (2) at a pose is the chosen hand's R / N.
+
+Every configuration is a valid IK solution at its very target (compiler.ik.solve_target through
+the `Kinematics` protocol): at a pose, with its orientation when it has one; at each point of a
+transport's straight path. Among the valid solutions at a target the posture held is the one with
+the least static effort (`Kinematics.static_effort`, docs/paper.md). A target with no solution
+makes the cost infinite with the reason in words; nothing is dropped or replaced.
+
 Anything infinite stays `None` with a reason in words; nothing here turns "impossible" into a big
-number. The kinematics (reachability, IK on a transport's path, static torques) come through the
-`Kinematics` protocol, so this module is pure bookkeeping over the paper's equations.
+number. The kinematics come through the `Kinematics` protocol, so this module is bookkeeping over
+the paper's equations.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Protocol
 
 import numpy as np
+import pinocchio as pin
 
 from compiler import fatigue
-from compiler.cost_table import AgentTaskCost, CostTable, Reach, StepCost
+from compiler.cost_table import AgentTaskCost, CostTable, PathPoint, Reach, StepCost
 from compiler.graph import AndOrGraph
 from compiler.spec import Agent, SkillUse, Spec, Task, Vec3
 
 TRANSPORT_SAMPLES = 5
 """Points on a transport's straight path (both ends included) where torques are taken."""
 
+TIE = 1e-9
+"""Two totals closer than this (relative) are a tie for `pick_hand`."""
+
+
+class PoseAnswer(Protocol):
+    """What the dexterity stage found for one TCP at one pose."""
+
+    @property
+    def R(self) -> int: ...
+
+    @property
+    def N(self) -> int: ...
+
+    @property
+    def reachable(self) -> bool: ...
+
 
 class Kinematics(Protocol):
     """What the cost stage needs to know of the agents' bodies."""
 
-    def reach(self, agent: str, pose: str) -> Reach:
-        """The reachability index of eq. (2) at a spec pose, with a representative IK q."""
+    def tcps(self, agent: str) -> tuple[str, ...]:
+        """The agent's TCP frames, in the order its `tcp` lists them."""
         ...
 
-    def configuration_at(
-        self, agent: str, position: Vec3, hand: str | None
-    ) -> dict[str, float] | None:
-        """One IK solution with the TCP at a world position (a transport's path), or None."""
+    def hand(self, agent: str, tcp: str) -> str | None:
+        """'left' or 'right' for a human's TCP, None for a robot's."""
+        ...
+
+    def pose_reach(self, agent: str, pose: str, tcp: str) -> PoseAnswer:
+        """R and N of eq. (2) at a spec pose for one TCP."""
+        ...
+
+    def pose_configurations(self, agent: str, pose: str,
+                            tcps: Sequence[str]) -> list[dict[str, float]]:
+        """Every valid IK solution with these TCPs at a spec pose (every joint, rad)."""
+        ...
+
+    def path_configurations(self, agent: str, tcps: Sequence[str], position: Vec3,
+                            rotation: np.ndarray | None) -> list[dict[str, float]]:
+        """Every valid IK solution with these TCPs at a world position (and orientation)."""
+        ...
+
+    def tcp_rotation(self, agent: str, q: Mapping[str, float], tcp: str) -> np.ndarray:
+        """The world orientation of a TCP at a configuration."""
         ...
 
     def fatigue_joints(self, agent: str) -> tuple[str, ...]:
         """The joints whose fatigue is tracked: a robot's arm; both arms of a human."""
         ...
 
-    def arm_joints(self, agent: str, hand: str | None) -> tuple[str, ...]:
-        """The joints that enter V (eq. 6) for this hand (a robot: its whole arm)."""
+    def arm_joints(self, agent: str, tcp: str) -> tuple[str, ...]:
+        """The joints that enter V (eq. 6) for this TCP (a robot: its whole arm)."""
         ...
 
     def effort_limits(self, agent: str) -> dict[str, float]:
         """Each fatigue joint's effort limit (Nm), for thresholds given in %."""
         ...
 
-    def torques(
-        self, agent: str, q: Mapping[str, float], hand: str | None, load: float, force: float
-    ) -> dict[str, float]:
-        """Static torques tau = J(q)^T f_ext (Nm) on the fatigue joints of that hand's arm."""
+    def torques(self, agent: str, q: Mapping[str, float], tcps: Sequence[str], load: float,
+                force: float) -> dict[str, float]:
+        """Static torques tau = J(q)^T f_ext (Nm) on every fatigue joint, the load shared
+        between the TCPs."""
+        ...
+
+    def static_effort(self, agent: str, q: Mapping[str, float], tcps: Sequence[str],
+                      load: float, force: float) -> float:
+        """How hard the posture is to hold (the ergonomic score; lower is better)."""
         ...
 
 
@@ -84,10 +133,49 @@ class TaskEffort:
     """Index of the last segment of each step of the chain."""
 
 
+@dataclass
+class HandOption:
+    """One way to do a task's chain: with these TCPs, and what it costs."""
+
+    tcps: tuple[str, ...]
+    label: str | None
+    """'left', 'right', 'both' (a human), or None (a robot's one TCP)."""
+    dexterity: float | None = 0.0
+    """bD * sum |log D|, None when a pose is unreachable with this hand."""
+    effort: TaskEffort | None = None
+    """None when some step has no valid configuration."""
+    steps: list[StepCost] = field(default_factory=list)
+    reasons: list[str] = field(default_factory=list)
+    """Why this option is infinite, each with `{hand}` where the hand is named."""
+
+
+def pick_hand(totals: Sequence[float | None]) -> int:
+    """The hand a task's chain is done with: the index of the lower total of eq. (7).
+
+    The tie rule, the one place it is stated: on equal totals (to `TIE`, relative) the hand the
+    agent lists first in its `tcp` wins (specs/worker.asm lists `left_hand, right_hand`; a human
+    whose spec names no `tcp` gets compiler.kinematics.HUMAN_HANDS, the right hand first). When
+    every total is infinite the first listed is reported. The dexterity stage's chart of the
+    better hand (compiler.dexterity._combine) breaks ties the same way.
+    """
+    best: int | None = None
+    for k, total in enumerate(totals):
+        if total is None:
+            continue
+        if best is None:
+            best = k
+            continue
+        current = totals[best]
+        assert current is not None
+        if total < current - TIE * max(1.0, abs(current)):
+            best = k
+    return 0 if best is None else best
+
+
 def joint_parameters(agent: Agent, kinematics: Kinematics) -> JointParameters:
     """Per-joint capacity and threshold, from one value for all or one per arm joint."""
     joints = kinematics.fatigue_joints(agent.name)
-    arm = kinematics.arm_joints(agent.name, "right" if agent.kind == "human" else None)
+    arm = kinematics.arm_joints(agent.name, kinematics.tcps(agent.name)[0])
     if len(agent.capacity) == 1:
         capacity = np.full(len(joints), agent.capacity[0])
     else:
@@ -99,11 +187,6 @@ def joint_parameters(agent: Agent, kinematics: Kinematics) -> JointParameters:
     else:
         threshold = np.full(len(joints), agent.threshold.value)
     return JointParameters(joints, capacity, threshold, agent.recovery)
-
-
-def capacity_count(agent: Agent, kinematics: Kinematics) -> int:
-    """How many values a per-joint `capacity [..]` of this agent must have."""
-    return len(kinematics.arm_joints(agent.name, "right" if agent.kind == "human" else None))
 
 
 def _arm_role(joint: str) -> str:
@@ -138,17 +221,94 @@ def _nearest_pose(chain: Sequence[SkillUse], index: int, direction: int) -> str 
     return None
 
 
+def _hand_phrase(label: str | None) -> str:
+    if label is None:
+        return ""
+    if label == "both":
+        return " with both hands"
+    if label in ("left", "right"):
+        return f" with the {label} hand"
+    return f" with {label}"
+
+
+def _merge_reasons(options: Sequence[HandOption]) -> list[str]:
+    """Each option's reasons with its hand named; one said by every hand is said once."""
+    out: list[str] = []
+    every = set.intersection(*(set(o.reasons) for o in options)) if options else set()
+    several = len(options) > 1
+    for option in options:
+        for reason in option.reasons:
+            if several and reason in every:
+                text = reason.format(hand=" with either hand" if len(options) == 2
+                                     else " with any hand")
+            else:
+                text = reason.format(hand=_hand_phrase(option.label))
+            if text not in out:
+                out.append(text)
+    return out
+
+
+@dataclass(frozen=True)
+class _Score:
+    total: float | None
+    """bD * sum |log D| + bV * |log(1 - V)| (the complexity term is added by the caller)."""
+    effort: float | None
+    v_steps: list[float]
+    saturated: bool
+    """V reached 1."""
+
+
+@dataclass(frozen=True)
+class _Target:
+    """Where the TCP is during (part of) a step: a spec pose, or a point of a transport's path."""
+
+    pose: str | None
+    position: Vec3
+    rotation: np.ndarray | None
+    index: int = 1
+    """1-based position on the path (a pose alone: 1 of 1)."""
+    count: int = 1
+
+
 class CostBuilder:
-    """Computes c(w, task) and keeps each task's torque profile for the fatigue bookkeeping."""
+    """Computes c(w, task) and keeps each task's torque profiles for the fatigue bookkeeping."""
 
     def __init__(self, spec: Spec, graph: AndOrGraph, kinematics: Kinematics) -> None:
         self.spec = spec
         self.graph = graph
         self.kin = kinematics
         self.parameters = {a.name: joint_parameters(a, kinematics) for a in spec.agents.values()}
-        self.efforts: dict[tuple[str, str], TaskEffort] = {}
+        self.options: dict[tuple[str, str], list[HandOption]] = {}
+        self._chosen: dict[tuple[str, str], int] = {}
+        self._configurations: dict[tuple[object, ...], list[dict[str, float]]] = {}
+
+    @property
+    def efforts(self) -> dict[tuple[str, str], TaskEffort]:
+        """The chosen hand's torque profile of every (task, agent) that has one."""
+        out: dict[tuple[str, str], TaskEffort] = {}
+        for key, options in self.options.items():
+            chosen = options[self._chosen.get(key, 0)]
+            if chosen.effort is not None:
+                out[key] = chosen.effort
+        return out
 
     # -- one (task, agent) -------------------------------------------------------------------------
+
+    def hand_options(self, task: Task, agent: Agent) -> list[tuple[str, ...]]:
+        """The TCP sets a chain can be done with: each TCP alone, or a human's two together when
+        a skill of the chain says `both hands`."""
+        tcps = self.kin.tcps(agent.name)
+        if len(tcps) >= 2 and any(use.both_hands for use in task.chain):
+            return [tuple(tcps[:2])]
+        return [(tcp,) for tcp in tcps]
+
+    def _label(self, agent: Agent, tcps: tuple[str, ...]) -> str | None:
+        if len(tcps) > 1:
+            return "both"
+        hand = self.kin.hand(agent.name, tcps[0])
+        if hand is None and len(self.kin.tcps(agent.name)) > 1:
+            return tcps[0]
+        return hand
 
     def task_cost(self, task: Task, agent: Agent) -> AgentTaskCost:
         duration = task.nominal_duration
@@ -160,140 +320,240 @@ class CostBuilder:
             names = ", ".join(dict.fromkeys(missing))
             plural = "s" if len(set(missing)) > 1 else ""
             reasons.append(f"skill{plural} {names} not in {agent.name}'s skills")
-        dexterity: float | None = 0.0
-        reaches: list[Reach | None] = []
-        for use in task.chain:
-            reach = self.kin.reach(agent.name, use.pose) if use.pose is not None else None
-            reaches.append(reach)
-            if reach is None:
-                continue
-            if reach.D <= 0.0:
-                dexterity = None
-                reasons.append(
-                    f"pose {use.pose} unreachable for {agent.name} (R = 0 of N = {reach.N})"
-                )
-            elif dexterity is not None:
-                dexterity += agent.weights.dexterity * abs(math.log(reach.D))
-        steps, effort, v_task, effort_reason = self._effort(task, agent, reaches)
-        if effort_reason:
-            reasons.append(effort_reason)
+        options = [self._evaluate(task, agent, tcps) for tcps in self.hand_options(task, agent)]
+        self.options[(task.name, agent.name)] = options
+        v0 = np.zeros(len(self.parameters[agent.name].joints))
+        scored = [self._score(agent, o, v0) for o in options]
+        chosen = pick_hand([s.total for s in scored])
+        self._chosen[(task.name, agent.name)] = chosen
+        option, score = options[chosen], scored[chosen]
+        if score.total is None:
+            for o, sc in zip(options, scored, strict=True):
+                if sc.saturated:
+                    o.reasons.append(f"{agent.name}'s fatigue reaches V = 1{{hand}}")
+            reasons.extend(_merge_reasons(options))
         total: float | None = None
-        if complexity is not None and dexterity is not None and effort is not None:
-            total = agent.weights.complexity * complexity + dexterity + effort
+        if complexity is not None and score.total is not None:
+            total = agent.weights.complexity * complexity + score.total
         return AgentTaskCost(
             total=total,
             complexity=complexity,
-            dexterity=dexterity,
-            effort=effort,
-            reason="; ".join(reasons) if total is None else None,
+            dexterity=option.dexterity,
+            effort=score.effort,
+            reason="; ".join(dict.fromkeys(reasons)) if total is None else None,
             duration=duration,
-            V=v_task,
-            steps=steps,
+            V=score.v_steps[-1] if score.v_steps else 0.0,
+            steps=[s.model_copy(update={"V": v}) for s, v in zip(option.steps, score.v_steps,
+                                                                   strict=True)],
+            hand=self._hand_of(agent, option),
+            tcps=list(option.tcps),
+            hands=self._hand_totals(agent, complexity, options, scored),
         )
 
-    def _effort(
-        self, task: Task, agent: Agent, reaches: list[Reach | None]
-    ) -> tuple[list[StepCost], float | None, float, str | None]:
+    def _hand_of(self, agent: Agent, option: HandOption) -> str | None:
+        return option.label if self.kin.hand(agent.name, option.tcps[0]) is not None else None
+
+    @staticmethod
+    def _hand_totals(agent: Agent, complexity: float | None, options: Sequence[HandOption],
+                     scored: Sequence[_Score]) -> dict[str, float | None]:
+        """The total with each hand tried: the numbers behind the choice (none for one TCP)."""
+        if len(options) < 2:
+            return {}
+        return {o.label or "+".join(o.tcps): (
+            None if complexity is None or s.total is None
+            else agent.weights.complexity * complexity + s.total)
+            for o, s in zip(options, scored, strict=True)}
+
+    def _score(self, agent: Agent, option: HandOption, v0: np.ndarray) -> _Score:
+        """An option's bD * sum |log D| + bV * |log(1 - V)| from starting fatigue V0."""
+        params = self.parameters[agent.name]
+        if option.effort is None:
+            return _Score(None, None, [0.0 for _ in option.steps], False)
+        v_steps = self.step_fatigue(option.effort, params, v0)
+        term = fatigue.effort_term(v_steps[-1] if v_steps else 0.0)
+        if math.isinf(term):
+            return _Score(None, None, v_steps, True)
+        effort = agent.weights.effort * term
+        if option.dexterity is None:
+            return _Score(None, effort, v_steps, False)
+        return _Score(option.dexterity + effort, effort, v_steps, False)
+
+    def _evaluate(self, task: Task, agent: Agent, tcps: tuple[str, ...]) -> HandOption:
+        """The chain done with these TCPs: D of each pose, the posture at every target, the
+        torque profile."""
+        option = HandOption(tcps, self._label(agent, tcps))
         params = self.parameters[agent.name]
         index = {j: k for k, j in enumerate(params.joints)}
+        arms = tuple(self.kin.arm_joints(agent.name, t) for t in tcps)
+        arm_set = {j for arm in arms for j in arm}
         segments: list[fatigue.Segment] = []
         step_ends: list[int] = []
-        arms_used: list[tuple[str, ...]] = []
-        explained: list[tuple[Reach | None, dict[str, float]]] = []
-        unreachable: str | None = None
-        hand: str | None = None
+        complete = True
         for k, use in enumerate(task.chain):
             load = _load_mass(use, self.spec, self.graph)
             force = use.force or 0.0
-            samples = self._samples(task.chain, k, agent, reaches, hand)
-            if samples is None:
-                unreachable = unreachable or (
-                    f"no IK configuration for {use.skill} of {agent.name}"
-                )
+            stats = self._reach_stats(agent, use.pose, tcps) if use.pose is not None else None
+            if stats is not None:
+                r, n = stats
+                if r <= 0:
+                    option.dexterity = None
+                    option.reasons.append(
+                        f"pose {use.pose} unreachable for {agent.name}{{hand}} (R = 0 of N = {n})")
+                elif option.dexterity is not None:
+                    option.dexterity += agent.weights.dexterity * abs(math.log(r / n))
+            targets = self._targets(task.chain, k)
+            if not targets:
+                if load > 0.0 or force > 0.0:
+                    complete = False
+                    option.reasons.append(
+                        f"{use.skill} in {task.name} has no pose to hold its load at")
+                segments.append(fatigue.Segment(use.nominal_duration,
+                                                tuple(0.0 for _ in params.joints)))
                 step_ends.append(len(segments) - 1)
-                explained.append((reaches[k], {}))
+                option.steps.append(StepCost(skill=use.skill, pose=use.pose,
+                                             duration=use.nominal_duration, load=load,
+                                             force=force))
                 continue
-            share = use.nominal_duration / len(samples)
+            share = use.nominal_duration / len(targets)
             worst: tuple[float, Reach | None, dict[str, float]] = (-1.0, None, {})
-            for reach in samples:
-                hand = reach.hand
-                tau = self.kin.torques(agent.name, reach.q, reach.hand, load, force)
-                arm = self.kin.arm_joints(agent.name, reach.hand)
-                if arm not in arms_used:
-                    arms_used.append(arm)
+            path: list[PathPoint] = []
+            missing_points: list[int] = []
+            for target in targets:
+                found = self._posture(agent, target, tcps, load, force)
+                if found is None:
+                    missing_points.append(target.index)
+                    continue
+                q, count, score = found
+                tau = self.kin.torques(agent.name, q, tcps, load, force)
+                kept = {j: v for j, v in tau.items() if j in arm_set or v != 0.0}
                 vector = np.zeros(len(params.joints))
                 for joint, value in tau.items():
                     vector[index[joint]] = value
                 segments.append(fatigue.Segment(share, tuple(float(v) for v in vector)))
                 size = float(np.abs(vector).max()) if vector.size else 0.0
+                r, n = self._reach_stats(agent, target.pose, tcps) if target.pose else (0, 0)
+                reach = Reach(R=r, N=n, D=r / n if n else 0.0, hand=option.label if (
+                    self.kin.hand(agent.name, tcps[0]) is not None) else None, q=q,
+                    tcp=tcps[0], tcps=list(tcps), postures=count, static_effort=score)
                 if size > worst[0]:
-                    worst = (size, reach, {j: tau[j] for j in arm if j in tau})
+                    worst = (size, reach, kept)
+                if use.skill == "transport" and use.pose is None:
+                    path.append(PathPoint(position=target.position, rpy=_rpy(target.rotation),
+                                          duration=share, q=q, tau=kept))
+            if missing_points:
+                complete = False
+                option.reasons.extend(self._missing(use, agent, tcps, targets, missing_points))
             step_ends.append(len(segments) - 1)
-            explained.append((worst[1], worst[2]))
-        profile = fatigue.Profile(params.joints, tuple(segments))
-        arms = tuple(arms_used) or (params.joints,)
-        effort_record = TaskEffort(profile, arms, tuple(step_ends))
-        self.efforts[(task.name, agent.name)] = effort_record
-        v_steps = self.step_fatigue(effort_record, params, np.zeros(len(params.joints)))
-        steps = []
-        for k, use in enumerate(task.chain):
-            worst_reach, tau = explained[k]
-            steps.append(
-                StepCost(
-                    skill=use.skill,
-                    pose=use.pose,
-                    duration=use.nominal_duration,
-                    load=_load_mass(use, self.spec, self.graph),
-                    force=use.force or 0.0,
-                    reach=worst_reach if worst_reach is not None else reaches[k],
-                    tau=tau,
-                    V=v_steps[k],
-                )
-            )
-        if unreachable is not None:
-            return steps, None, v_steps[-1] if v_steps else 0.0, None
-        v_task = v_steps[-1] if v_steps else 0.0
-        term = fatigue.effort_term(v_task)
-        if math.isinf(term):
-            return steps, None, v_task, f"{agent.name}'s fatigue reaches V = 1"
-        return steps, agent.weights.effort * term, v_task, None
+            reach_kept = worst[1]
+            if reach_kept is not None and use.skill == "transport" and use.pose is None:
+                reach_kept = None  # a path has no D of its own; its points are in `path`
+            option.steps.append(StepCost(
+                skill=use.skill, pose=use.pose, duration=use.nominal_duration, load=load,
+                force=force, reach=reach_kept, tau=worst[2], path=path))
+        if complete:
+            profile = fatigue.Profile(params.joints, tuple(segments))
+            option.effort = TaskEffort(profile, arms, tuple(step_ends))
+        return option
 
-    def _samples(
-        self,
-        chain: Sequence[SkillUse],
-        k: int,
-        agent: Agent,
-        reaches: list[Reach | None],
-        hand: str | None,
-    ) -> list[Reach] | None:
-        """Where the agent's joints are during skill k: its pose, or a transport's path."""
+    def _reach_stats(self, agent: Agent, pose: str, tcps: Sequence[str]) -> tuple[int, int]:
+        """(R, N) at a pose: the hand's, or with both hands the one that reaches less."""
+        answers = [self.kin.pose_reach(agent.name, pose, t) for t in tcps]
+        weakest = min(answers, key=lambda a: a.R)
+        return weakest.R, weakest.N
+
+    def _missing(self, use: SkillUse, agent: Agent, tcps: tuple[str, ...],
+                 targets: Sequence[_Target], missing: Sequence[int]) -> list[str]:
+        """Why targets have no valid configuration, in words naming the pose or path point."""
+        out: list[str] = []
+        for target in targets:
+            if target.index not in missing:
+                continue
+            if target.pose is not None:
+                answers = [self.kin.pose_reach(agent.name, target.pose, t) for t in tcps]
+                r = min(a.R for a in answers)
+                if r <= 0:
+                    continue  # said already: "pose ... unreachable (R = 0 of N)"
+                oriented = self.spec.poses[target.pose].oriented
+                if oriented and all(a.reachable for a in answers):
+                    out.append(f"pose {target.pose}: orientation not reachable for "
+                               f"{agent.name}{{hand}}")
+                else:
+                    out.append(f"pose {target.pose}: out of reach at the pose itself for "
+                               f"{agent.name}{{hand}} (R = {r} of N = {answers[0].N} around it)")
+        points = [i for i in missing if any(t.index == i and t.pose is None for t in targets)]
+        if points:
+            what = use.part or use.label or use.skill
+            count = targets[0].count
+            listed = (f"path point {points[0]}" if len(points) == 1 else
+                      "path points " + ", ".join(str(p) for p in points[:-1])
+                      + f" and {points[-1]}")
+            out.append(f"transport of {what}: {listed} of {count} out of reach for "
+                       f"{agent.name}{{hand}}")
+        return out
+
+    def _targets(self, chain: Sequence[SkillUse], k: int) -> list[_Target]:
+        """Where the TCP is during skill k: its pose; a transport's path; else the nearest pose."""
         use = chain[k]
         if use.skill != "transport" or use.pose is not None:
             pose = use.pose or _nearest_pose(chain, k, -1) or _nearest_pose(chain, k, +1)
-            if pose is None:
-                return None
-            reach = reaches[k] if use.pose is not None else self.kin.reach(agent.name, pose)
-            return [reach] if reach is not None and reach.D > 0 and reach.q else None
-        start = _nearest_pose(chain, k, -1)
-        end = _nearest_pose(chain, k, +1)
+            return [] if pose is None else [self._pose_target(pose)]
+        start, end = _nearest_pose(chain, k, -1), _nearest_pose(chain, k, +1)
         ends = [p for p in (start, end) if p is not None]
         if not ends:
-            return None
-        a = np.asarray(self.spec.poses[ends[0]].placement.position)
-        b = np.asarray(self.spec.poses[ends[-1]].placement.position)
-        found: list[Reach] = []
-        for t in np.linspace(0.0, 1.0, TRANSPORT_SAMPLES):
-            if t == 0.0 or t == 1.0:
-                reach = self.kin.reach(agent.name, ends[0] if t == 0.0 else ends[-1])
-                if reach.D > 0 and reach.q:
-                    found.append(reach)
-                    hand = hand or reach.hand
+            return []
+        if len(ends) == 1 or ends[0] == ends[-1]:
+            return [self._pose_target(ends[0])]
+        first, last = self.spec.poses[ends[0]], self.spec.poses[ends[-1]]
+        a = np.asarray(first.placement.position)
+        b = np.asarray(last.placement.position)
+        turn: np.ndarray | None = None
+        ra = rb = np.eye(3)
+        if first.oriented and last.oriented:
+            ra = _rotation(first.placement.rpy)
+            rb = _rotation(last.placement.rpy)
+            turn = np.asarray(pin.log3(ra.T @ rb))
+        count = TRANSPORT_SAMPLES
+        targets: list[_Target] = []
+        for i, t in enumerate(np.linspace(0.0, 1.0, count)):
+            if i == 0 or i == count - 1:
+                pose = ends[0] if i == 0 else ends[-1]
+                targets.append(_Target(pose, self.spec.poses[pose].placement.position,
+                                       self._pose_target(pose).rotation, i + 1, count))
                 continue
-            point = tuple(float(x) for x in (1 - t) * a + t * b)
-            q = self.kin.configuration_at(agent.name, (point[0], point[1], point[2]), hand)
-            if q is not None:
-                found.append(Reach(R=1, N=1, D=1.0, hand=hand, q=q))
-        return found or None
+            point = (1.0 - t) * a + t * b
+            rotation = None if turn is None else ra @ np.asarray(pin.exp3(t * turn))
+            targets.append(_Target(None, (float(point[0]), float(point[1]), float(point[2])),
+                                   rotation, i + 1, count))
+        return targets
+
+    def _pose_target(self, pose: str) -> _Target:
+        placement = self.spec.poses[pose]
+        rotation = _rotation(placement.placement.rpy) if placement.oriented else None
+        return _Target(pose, placement.placement.position, rotation)
+
+    def _posture(self, agent: Agent, target: _Target, tcps: tuple[str, ...], load: float,
+                 force: float) -> tuple[dict[str, float], int, float] | None:
+        """The valid configuration at a target with the least static effort (q, how many valid
+        ones there were, its score), or None when there is none. Ties go to the first seed's."""
+        if target.pose is not None:
+            key: tuple[object, ...] = (agent.name, tcps, target.pose)
+        else:
+            key = (agent.name, tcps, target.position,
+                   None if target.rotation is None else target.rotation.tobytes())
+        configurations = self._configurations.get(key)
+        if configurations is None:
+            if target.pose is not None:
+                configurations = self.kin.pose_configurations(agent.name, target.pose, tcps)
+            else:
+                configurations = self.kin.path_configurations(agent.name, tcps, target.position,
+                                                              target.rotation)
+            self._configurations[key] = configurations
+        if not configurations:
+            return None
+        scores = [self.kin.static_effort(agent.name, q, tcps, load, force)
+                  for q in configurations]
+        best = int(np.argmin(scores))
+        return configurations[best], len(configurations), scores[best]
 
     # -- fatigue bookkeeping --------------------------------------------------------------------
 
@@ -308,9 +568,8 @@ class CostBuilder:
             out.append(max(fatigue.mean_fatigue(v[[index[j] for j in arm]]) for arm in effort.arms))
         return out
 
-    def end_state(self, task: str, agent: str, v0: np.ndarray) -> np.ndarray:
+    def end_state(self, effort: TaskEffort, agent: str, v0: np.ndarray) -> np.ndarray:
         """Every fatigue joint's V at the end of a task that started from V0."""
-        effort = self.efforts[(task, agent)]
         params = self.parameters[agent]
         values = fatigue.run(effort.profile, v0, params.capacity, params.recovery, params.threshold)
         return values[-1] if values else v0
@@ -328,9 +587,12 @@ class CostBuilder:
     ) -> CostTable:
         """Accumulated fatigue: each agent's tasks in order, V carried over with rest in between.
 
-        `sequences[agent]` lists (task, start, end). A task's effort term becomes
-        |log(1 - V)| with V reached from the fatigue the agent brought to it; tasks not in any
-        sequence keep their independent costs.
+        `sequences[agent]` lists (task, start, end), the times of the schedule: between the end
+        of one task and the start of the next the agent's joints recover (eq. 4 with no load).
+        A task's effort term becomes |log(1 - V)| with V reached from the fatigue the agent
+        brought to it, and its hand is chosen again from that fatigue (a tired right arm may
+        leave the next task to the left). Tasks not in any sequence keep their independent
+        costs.
         """
         costs = {t: dict(by_agent) for t, by_agent in table.costs.items()}
         for agent_name, sequence in sequences.items():
@@ -340,42 +602,46 @@ class CostBuilder:
             clock = 0.0
             for task, start, end in sorted(sequence, key=lambda s: (s[1], s[2], s[0])):
                 v = fatigue.rest(v, start - clock, params.capacity, params.recovery)
+                clock = start
                 old = costs[task][agent_name]
-                if (task, agent_name) not in self.efforts or old.total is None:
-                    clock = end
+                options = self.options.get((task, agent_name))
+                if options is None or old.complexity is None:
                     continue
-                effort = self.efforts[(task, agent_name)]
-                v_steps = self.step_fatigue(effort, params, v)
-                v = self.end_state(task, agent_name, v)
-                clock = end
-                term = fatigue.effort_term(v_steps[-1] if v_steps else 0.0)
-                steps = [
-                    s.model_copy(update={"V": vs})
-                    for s, vs in zip(old.steps, v_steps, strict=False)
-                ]
-                if math.isinf(term):
-                    costs[task][agent_name] = old.model_copy(
-                        update={
-                            "total": None,
-                            "effort": None,
-                            "V": v_steps[-1],
-                            "steps": steps,
-                            "reason": f"{agent_name}'s accumulated fatigue reaches V = 1",
-                        }
-                    )
+                scored = [self._score(agent, o, v) for o in options]
+                chosen = pick_hand([s.total for s in scored])
+                option, score = options[chosen], scored[chosen]
+                if option.effort is None or option.dexterity is None:
                     continue
-                effort_value = agent.weights.effort * term
-                assert old.complexity is not None and old.dexterity is not None
-                total = agent.weights.complexity * old.complexity + old.dexterity + effort_value
-                costs[task][agent_name] = old.model_copy(
-                    update={
-                        "total": total,
-                        "effort": effort_value,
-                        "V": v_steps[-1] if v_steps else 0.0,
-                        "steps": steps,
-                    }
-                )
+                v = self.end_state(option.effort, agent_name, v)
+                clock = start + option.effort.profile.duration
+                update: dict[str, object] = {
+                    "V": score.v_steps[-1] if score.v_steps else 0.0,
+                    "steps": [s.model_copy(update={"V": vs})
+                              for s, vs in zip(option.steps, score.v_steps, strict=True)],
+                    "dexterity": option.dexterity, "hand": self._hand_of(agent, option),
+                    "tcps": list(option.tcps),
+                    "hands": self._hand_totals(agent, old.complexity, options, scored),
+                }
+                if score.total is None:
+                    update.update({"total": None, "effort": None,
+                                   "reason": f"{agent_name}'s accumulated fatigue reaches V = 1"})
+                else:
+                    update.update({
+                        "total": agent.weights.complexity * old.complexity + score.total,
+                        "effort": score.effort, "reason": None})
+                costs[task][agent_name] = old.model_copy(update=update)
         return CostTable(costs=costs)
+
+
+def _rotation(rpy: Vec3) -> np.ndarray:
+    return np.asarray(pin.rpy.rpyToMatrix(*rpy))
+
+
+def _rpy(rotation: np.ndarray | None) -> tuple[float, float, float] | None:
+    if rotation is None:
+        return None
+    r, p, y = (float(v) for v in pin.rpy.matrixToRpy(rotation))
+    return (r, p, y)
 
 
 def build_costs(

@@ -17,15 +17,40 @@ class _Model(BaseModel):
 
 
 class Reach(_Model):
-    """The reachability index of eq. (2) at one pose: D = R / N."""
+    """The reachability index of eq. (2) at one pose: D = R / N, and the posture held there."""
 
     R: int
     N: int
     D: float
     hand: str | None = None
-    """'left' or 'right' for a human (the hand with the larger D), None for a robot."""
+    """'left', 'right' or 'both' for a human: the hand (or hands) the task is done with, one for
+    the whole chain (compiler.cost.pick_hand); None for a robot."""
     q: dict[str, float] = Field(default_factory=dict)
-    """Every joint of the agent's URDF (rad) at the representative IK solution."""
+    """Every joint of the agent's URDF (rad) at the posture held here: the valid IK solution at
+    the target with the least static effort (compiler.cost.CostBuilder); empty when none."""
+    tcp: str | None = None
+    """The TCP frame that is at the target (a human's hand's palm); with both hands the first."""
+    tcps: list[str] = Field(default_factory=list)
+    """Every TCP frame at the target: one, or a human's two with both hands."""
+    postures: int = 0
+    """How many distinct valid IK solutions the seeds found at the target: what q was chosen from."""
+    static_effort: float | None = None
+    """sum |tau_i| / tau_max,i of the chosen posture over the joints of its chain, body weight,
+    load and force included: the score the posture was chosen by (the least of `postures`)."""
+
+
+class PathPoint(_Model):
+    """One point of a transport's straight path, where the agent's static torques are taken."""
+
+    position: tuple[float, float, float]
+    """m, world frame"""
+    rpy: tuple[float, float, float] | None = None
+    """World orientation of the TCP, when both ends of the path are oriented poses (the part
+    turns evenly from one to the other); None: the orientation is free, as at a pose without one."""
+    duration: float
+    """s: the share of the step's duration spent here"""
+    q: dict[str, float] = Field(default_factory=dict)
+    tau: dict[str, float] = Field(default_factory=dict)
 
 
 class StepCost(_Model):
@@ -42,9 +67,14 @@ class StepCost(_Model):
     reach: Reach | None = None
     """None when the skill has no pose of its own and no path (or the skill is infeasible)."""
     tau: dict[str, float] = Field(default_factory=dict)
-    """Static torque tau = J(q)^T f_ext (Nm) on the joints whose fatigue enters V."""
+    """Static torque tau = J(q)^T f_ext (Nm) on the joints whose fatigue enters V: the arm (or
+    arms) of the hand used, and any other tracked joint that carries torque (with `effort body`
+    the other arm's own weight). For a transport, at its path point of the largest torque."""
     V: float = 0.0
     """Fatigue (eq. 6) at the end of this skill."""
+    path: list[PathPoint] = Field(default_factory=list)
+    """A transport: every point of its path, in order, each with its share of the duration, its
+    configuration and its torques (the fatigue of eq. 5 runs through them). Empty otherwise."""
 
 
 class AgentTaskCost(_Model):
@@ -61,6 +91,13 @@ class AgentTaskCost(_Model):
     V: float = 0.0
     """Fatigue at the end of the task (eq. 6)."""
     steps: list[StepCost] = Field(default_factory=list)
+    hand: str | None = None
+    """A human's hand for the whole chain ('left', 'right' or 'both'); None for a robot."""
+    tcps: list[str] = Field(default_factory=list)
+    """The TCP frames the chain is done with (V of eq. 6 is the mean over their arms)."""
+    hands: dict[str, float | None] = Field(default_factory=dict)
+    """The total of eq. (7) with each hand tried (None: infinite), the numbers the hand was
+    chosen by; empty for an agent with one TCP."""
 
     @property
     def feasible(self) -> bool:

@@ -5,10 +5,13 @@ drawn uniformly on a sphere of radius r around it; each gets a TCP frame whose z
 pointing at the centre; IK is tried, and on failure the frame is turned about its z axis by the
 step until a solution is found or the turns run out. R counts the points with a valid solution.
 "IK is tried" means: from several fixed seeds (compiler.ik.start_seeds), because R is about
-whether a solution exists and one local IK from one seed misses some that do.
-A human stands with the soles and the waist held and D is computed for each hand, the larger
-kept (on a tie, the TCP listed first; the default lists the right hand first). Robots have a
-fixed base.
+whether a solution exists and one local IK from one seed misses some that do. A pose with an
+orientation gives every point that orientation instead of the radial one (`oriented_frames`).
+A human stands with the soles and the waist held and D is computed for each hand; which hand a
+task uses is the cost stage's choice (compiler.cost). Robots have a fixed base.
+
+Beside R, a job returns every configuration the seeds reach at the pose itself (`_at_pose`):
+the candidates for the posture the effort stage holds there.
 
 Work is split into jobs, one per (agent model, TCP, pose in the agent frame): a job's answer
 depends on nothing else, so jobs run in a process pool in any order and are cached on disk under
@@ -18,6 +21,7 @@ never from the order of the jobs, so the number of workers cannot change a resul
 
 from __future__ import annotations
 
+import copy
 import hashlib
 import json
 import math
@@ -40,15 +44,26 @@ from rich.table import Table
 from rich.text import Text
 
 from compiler.cost_table import Reach
-from compiler.ik import FULL, POSITION, BatchIK, LoopSettings, PlacoIK, Tolerances, start_seeds
+from compiler.ik import (
+    FULL,
+    POSITION,
+    BatchIK,
+    LoopSettings,
+    PlacoIK,
+    Tolerances,
+    solve_target,
+    start_seeds,
+)
 from compiler.kinematics import AgentKind, AgentModel, Chain, rotation, transform
 from compiler.reach_cache import ReachCache
 from compiler.spec import Placement, Settings, Vec3
 
-ALGORITHM = 4
+ALGORITHM = 5
 """Bump when the computation changes what it returns: it is part of every cache key.
 1: one seed. 3: up to LoopSettings.starts seeds, placed at the centre; turns folded into the
 last joint where that is exact (`_Turns`). 4: the sphere is a turned Fibonacci lattice.
+5: every configuration the seeds reach at the pose itself instead of one; an oriented pose's
+frames keep its orientation; seeds over one turn of a joint that turns all the way round.
 2 was taken by unfinished versions of 3 whose
 entries sit in caches that other sessions filled meanwhile, so it is never to be used."""
 
@@ -107,12 +122,18 @@ class _Model(BaseModel):
 
 
 class TcpReach(_Model):
-    """The answer of one job: R of N with one TCP, and the representative configuration."""
+    """The answer of one job: R of N with one TCP, and the configurations at the pose itself."""
 
     tcp: str
     R: int
     N: int
-    q: dict[str, float]
+    solutions: list[dict[str, float]]
+    """The chain's joints (rad or m) of every distinct valid IK solution that the seeds reach at
+    the pose itself, with its orientation when it has one (compiler.ik.solve_target); the other
+    joints stay at the model's rest. The cost stage chooses among them (an ergonomic posture)."""
+    reachable: bool
+    """Whether the TCP reaches the pose's position at all: False with no solutions means out of
+    reach, True with none means only the pose's orientation is out of reach."""
 
 
 class ReachResult(_Model):
@@ -125,12 +146,15 @@ class ReachResult(_Model):
     hand: str | None
     """'left' or 'right' for a human, None for a robot."""
     q: dict[str, float]
-    """Every joint (rad or m) at the representative IK solution; empty when R = 0."""
+    """Every joint (rad or m) at the first solution at the pose of the better TCP (empty when it
+    has none); the cost stage chooses its own among `tcps[...].solutions`."""
     by_tcp: dict[str, int]
     """R of each TCP tried."""
+    tcps: dict[str, TcpReach]
+    """Every TCP's answer, in the order the agent lists its TCPs."""
 
     def to_reach(self) -> Reach:
-        return Reach(R=self.R, N=self.N, D=self.D, hand=self.hand, q=dict(self.q))
+        return Reach(R=self.R, N=self.N, D=self.D, hand=self.hand, tcp=self.tcp, q=dict(self.q))
 
 
 Progress = Callable[[int, int], None]
@@ -249,6 +273,46 @@ class _Solvers:
     placo: PlacoIK
     seeds: np.ndarray
     """(LoopSettings.starts, n) chain values: compiler.ik.start_seeds"""
+    symmetric: tuple[_Solvers, ...] = ()
+    """A human's chain with the trunk held symmetric: upright (every trunk joint at 0), and bent
+    forward only (lateral bend and axial rotation at 0); the same seeds for the other joints."""
+
+
+def candidates(s: _Solvers, position: np.ndarray,
+               rotation: np.ndarray | None = None) -> list[np.ndarray]:
+    """Every distinct valid configuration the seeds reach at a target: the candidates for the
+    posture held there (compiler.cost chooses the one with the least static effort).
+
+    A human's candidates are the postures with a symmetric trunk (`_Solvers.symmetric`: upright,
+    or bent forward without a twist or a sideways bend) when the target has any; only when it
+    has none, the trunk's three joints are free. Ergonomic guidance on static postures treats an
+    asymmetric trunk, twisted or bent sideways, as a risk of its own, whatever the torque; and a
+    static torque cannot see it (gravity has no moment about the trunk's long axis), so the
+    choice by static effort alone took, at the paper's bench, a trunk turned 43 deg (measured).
+    Left free, the chain's seeds start the trunk anywhere in its range and the IK moves it as
+    freely as the arm: every free solution at the bench had the trunk bent 18-80 deg.
+    """
+    found: list[np.ndarray] = []
+    indices = s.chain.q_indices
+    for held in s.symmetric:
+        for q in solve_target(held.batch, held.placo, held.seeds, position, rotation):
+            if not any(np.all(np.abs(q[indices] - other[indices]) < 1e-3) for other in found):
+                found.append(q)
+    if found:
+        return found
+    return solve_target(s.batch, s.placo, s.seeds, position, rotation)
+
+
+def _held(model: AgentModel, joints: tuple[str, ...]) -> AgentModel:
+    """The same model with these joints held at 0 (clipped into range), as the legs are held."""
+    held = copy.copy(model)
+    held.masked = tuple(model.masked) + tuple(j for j in joints if j in model.joint_names)
+    held.rest = model.rest.copy()
+    for name in joints:
+        if name in model.joint_names:
+            index = model.model.idx_qs[model.model.getJointId(name)]
+            held.rest[index] = min(max(0.0, float(model.lower[index])), float(model.upper[index]))
+    return held
 
 
 @lru_cache(maxsize=16)
@@ -262,23 +326,52 @@ def _solvers(urdf: str, kind: AgentKind, source: str, tcp: str, tolerances: Tole
              loop: LoopSettings) -> _Solvers:
     model = _agent(urdf, kind, source)
     chain = model.chain(tcp)
+    symmetric: list[_Solvers] = []
+    if kind == "human":
+        from compiler.human_model import TORSO_JOINTS
+
+        for joints in (TORSO_JOINTS, tuple(j for j in TORSO_JOINTS if j != "torso_flexion")):
+            held = _held(model, joints)
+            arm = held.chain(tcp)
+            symmetric.append(_Solvers(held, arm, BatchIK(arm, tolerances, loop),
+                                      PlacoIK(held, arm, tolerances, loop),
+                                      start_seeds(arm, loop.starts)))
     return _Solvers(model, chain, BatchIK(chain, tolerances, loop),
-                    PlacoIK(model, chain, tolerances, loop), start_seeds(chain, loop.starts))
+                    PlacoIK(model, chain, tolerances, loop), start_seeds(chain, loop.starts),
+                    tuple(symmetric))
 
 
 def _solve(job: _Job) -> TcpReach:
-    """R for one TCP at one pose, and the representative configuration."""
+    """R for one TCP at one pose, and the configurations at the pose itself."""
     s = _solvers(job.urdf, job.kind, job.source, job.tcp, job.tolerances, job.loop)
     points, frames = sphere_frames(np.asarray(job.centre), job.radius, job.samples, job.seed)
+    if job.orientation is not None:
+        frames = oriented_frames(np.reshape(job.orientation, (3, 3)), len(points))
     # A point further from the chain's first joint than the chain is long is out for sure.
     inside = np.flatnonzero(np.linalg.norm(points - s.chain.root_origin, axis=1)
                             <= s.chain.reach + job.tolerances.position)
     spins = np.stack([_about_z(k * job.step) for k in range(turns(job.step))])
     solved = _solve_turning(s, np.asarray(job.centre), points, frames, inside,
                             _Turns.of(s, spins, job.step))
-    q_rep = _representative(s, job, solved)
-    return TcpReach(tcp=job.tcp, R=len(solved), N=job.samples,
-                    q={} if q_rep is None else s.model.q_dict(q_rep))
+    solutions, reachable = _at_pose(s, job)
+    names = [joint.name for joint in s.chain.joints]
+    return TcpReach(tcp=job.tcp, R=len(solved), N=job.samples, reachable=reachable,
+                    solutions=[{name: float(v) for name, v in zip(names, q[s.chain.q_indices],
+                                                                  strict=True)}
+                               for q in solutions])
+
+
+def oriented_frames(orientation: np.ndarray, count: int) -> np.ndarray:
+    """The TCP frames of eq. (2) at a pose with an orientation: that orientation at every point.
+
+    Eq. (2) asks how many of N nearby TCP frames have an IK solution, each turned about its own z
+    by the step until one does. Where the spec leaves the orientation open the frames' z points
+    at the centre (`sphere_frames`); where the pose fixes it, a radial frame would count
+    approaches the task never makes, so every point gets the pose's own frame, turned about its
+    own z by the same steps. D then says how robustly the agent holds that orientation around
+    the pose; whether it holds it at the pose itself, unturned, is `_at_pose`'s answer.
+    """
+    return np.repeat(orientation[None], count, axis=0)
 
 
 Solved = dict[int, tuple[np.ndarray, np.ndarray]]
@@ -428,31 +521,20 @@ def _attempt(s: _Solvers, solved: Solved, index: int, point: np.ndarray, rot: np
     return True
 
 
-def _representative(s: _Solvers, job: _Job, solved: Solved) -> np.ndarray | None:
-    """The configuration the effort stage uses: at the pose itself, not 25 mm off it.
+def _at_pose(s: _Solvers, job: _Job) -> tuple[list[np.ndarray], bool]:
+    """Every configuration the seeds reach at the pose itself (its orientation, if it has one,
+    unturned), and whether its position is reachable at all.
 
-    An oriented pose is solved with its own orientation; otherwise (or if that fails) the sample
-    whose solution is nearest the rest pose is moved to the centre, keeping its orientation.
+    These are the cost stage's candidates for the posture at the pose; none is replaced by a
+    solution of a nearby sphere point or another orientation. With none, a second multi-start
+    on the position alone tells "out of reach" from "orientation out of reach".
     """
     centre = np.asarray(job.centre)
-    rest = s.model.rest[s.chain.q_indices]
-    if job.orientation is not None:
-        target = np.eye(4)
-        target[:3, :3], target[:3, 3] = np.reshape(job.orientation, (3, 3)), centre
-        q, reached, unfinished = s.batch.solve(centre[None], target[None, :3, :3],
-                                               np.full(1, FULL), rest)
-        found = s.placo.solve(target, q[0] if reached[0] or unfinished[0] else None)
-        if found is not None:
-            return found
-    if not solved:
-        return None
-    best = min(solved, key=lambda i: (float(np.linalg.norm(
-        solved[i][0][s.chain.q_indices] - rest)), i))
-    solution, target = solved[best]
-    moved = target.copy()
-    moved[:3, 3] = centre
-    found = s.placo.solve(moved, solution[s.chain.q_indices])
-    return found if found is not None else solution
+    rotation = None if job.orientation is None else np.reshape(job.orientation, (3, 3))
+    solutions = candidates(s, centre, rotation)
+    if solutions or rotation is None:
+        return solutions, bool(solutions)
+    return solutions, bool(candidates(s, centre))
 
 
 # -- many indices ------------------------------------------------------------------------------
@@ -512,19 +594,23 @@ def reachability(problems: Iterable[ReachProblem], *, workers: int | None = None
         done += 1
         if progress is not None:
             progress(done, total)
-    return {key: _combine(kind, [answers[job.key] for job in jobs])
+    return {key: _combine(kind, [answers[job.key] for job in jobs],
+                          _agent(jobs[0].urdf, kind, jobs[0].source))
             for key, (kind, jobs) in plan.items()}
 
 
-def _combine(kind: AgentKind, answers: list[TcpReach]) -> ReachResult:
-    """The TCP with the larger R wins; on a tie the one listed first (a human's right hand)."""
+def _combine(kind: AgentKind, answers: list[TcpReach],
+             model: AgentModel) -> ReachResult:
+    """The TCP with the larger R (eq. 2: a human's better hand); on a tie the one the agent lists
+    first (compiler.cost.pick_hand states the rule once for the whole cost stage)."""
     best = answers[0]
     for answer in answers[1:]:
         if answer.R > best.R:
             best = answer
+    q = model.q_dict(model.q_vector(best.solutions[0])) if best.solutions else {}
     return ReachResult(R=best.R, N=best.N, D=best.R / best.N if best.N else 0.0, tcp=best.tcp,
-                       hand=_hand(kind, best.tcp), q=best.q,
-                       by_tcp={a.tcp: a.R for a in answers})
+                       hand=_hand(kind, best.tcp), q=q, by_tcp={a.tcp: a.R for a in answers},
+                       tcps={a.tcp: a for a in answers})
 
 
 def _run(jobs: list[_Job], workers: int) -> Iterable[tuple[str, TcpReach]]:

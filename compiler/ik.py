@@ -121,7 +121,7 @@ def start_seeds(chain: Chain, count: int) -> np.ndarray:
     spheres, and as the second seed fewer than one Halton point (2529 vs 2554, measured). A
     human chain's seeds set only its free joints (torso and arm); the masked legs stay put.
     """
-    lower, upper = chain.lower, chain.upper
+    lower, upper = seed_box(chain)
     n = len(lower)
     phi = 2.0
     for _ in range(64):  # a contraction: converges to double precision well within 64 steps
@@ -129,6 +129,39 @@ def start_seeds(chain: Chain, count: int) -> np.ndarray:
     alpha = phi ** -np.arange(1.0, n + 1)
     unit = np.mod(0.5 + np.arange(max(1, count))[:, None] * alpha, 1.0)
     return lower + unit * (upper - lower)
+
+
+TURN = 2.0 * math.pi
+
+
+def periodic_joints(chain: Chain, lower: np.ndarray | None = None,
+                    upper: np.ndarray | None = None) -> np.ndarray:
+    """Which joints of the chain are revolute with a range of a whole turn or more.
+
+    Such a joint reaches every angle, the UR5's six (+-2 pi) and a continuous joint's
+    (compiler.kinematics.CONTINUOUS_RANGE) twice over: q and q +- 2 pi are one posture.
+    """
+    low = chain.lower if lower is None else lower
+    high = chain.upper if upper is None else upper
+    revolute = np.array([not j.prismatic for j in chain.joints])
+    return revolute & (high - low >= TURN - 1e-9)
+
+
+def seed_box(chain: Chain) -> tuple[np.ndarray, np.ndarray]:
+    """The box the seeds spread over: the joint limits, except one turn centred in the range for
+    a joint that turns all the way round (`periodic_joints`).
+
+    Over +-2 pi the seeds would place every angle twice and cover the circle of postures
+    unevenly; at control_box's hinge the UR5's seeds over +-2 pi missed 6 of the 94 of 100
+    sphere points that an independent multi-start IK with angles wrapped to (-pi, pi] solves,
+    and with the seeds spread over one turn none (measured, tests/test_costs_trust.py).
+    """
+    lower, upper = chain.lower.copy(), chain.upper.copy()
+    periodic = periodic_joints(chain)
+    middle = 0.5 * (lower + upper)
+    lower[periodic] = middle[periodic] - 0.5 * TURN
+    upper[periodic] = middle[periodic] + 0.5 * TURN
+    return lower, upper
 
 
 def _z_to(axis: np.ndarray) -> np.ndarray:
@@ -195,6 +228,7 @@ class BatchIK:
         self._flat = gens.reshape(n, 3, 16)
         self._after = carry @ chain.after
         self._any_prismatic = bool(np.any(self._prismatic))
+        self._periodic = periodic_joints(chain)
         self.turn_sign = self._turn_sign()
 
     def _turn_sign(self) -> int:
@@ -218,6 +252,7 @@ class BatchIK:
         """The same pre-check with other joint limits (its kinematics are shared, not copied)."""
         other = copy.copy(self)
         other.lower, other.upper = np.asarray(lower, dtype=float), np.asarray(upper, dtype=float)
+        other._periodic = periodic_joints(self.chain, other.lower, other.upper)
         return other
 
     def forward(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -315,12 +350,16 @@ class BatchIK:
         """One damped Gauss-Newton step; joints it would push past a limit are frozen, once.
 
         `norms` holds the position and rotation error norms (2, B); the error each step aims to
-        remove is clamped to MAX_STEP, position and rotation apart.
+        remove is clamped to MAX_STEP, position and rotation apart. A joint that turns all the way
+        round (`periodic_joints`) never meets its limit: past one end it goes on a turn earlier,
+        the same posture, instead of being frozen there.
         """
         limit = np.minimum(1.0, np.asarray(MAX_STEP)[:, None] / np.maximum(norms, 1e-12))
         err = (err * np.repeat(limit.T, 3, axis=1))[..., None]
         jac = np.ascontiguousarray(np.transpose(jt, (0, 2, 1)))
         new = q + (jt @ np.linalg.solve(jac @ jt + damping, err))[..., 0]
+        if self._periodic.any():
+            new = self._wrap(new)
         hit = (new < self.lower) | (new > self.upper)
         rows = np.flatnonzero(hit.any(axis=1))
         if len(rows):
@@ -328,6 +367,12 @@ class BatchIK:
             j2 = np.ascontiguousarray(np.transpose(j2t, (0, 2, 1)))
             new[rows] = q[rows] + (j2t @ np.linalg.solve(j2 @ j2t + damping, err[rows]))[..., 0]
         return np.clip(new, self.lower, self.upper)
+
+    def _wrap(self, q: np.ndarray) -> np.ndarray:
+        """Periodic joints past a limit moved a whole turn back into their range."""
+        over = self._periodic & (q > self.upper)
+        under = self._periodic & (q < self.lower)
+        return q - TURN * over + TURN * under
 
 
 class PlacoIK:
@@ -421,3 +466,151 @@ def _angle(current: np.ndarray, target: np.ndarray) -> float:
     """The angle of the rotation between two rotation matrices (rad)."""
     cos = (float(np.sum(current * target)) - 1.0) * 0.5
     return math.acos(max(-1.0, min(1.0, cos)))
+
+
+def solve_target(batch: BatchIK, solver: PlacoIK, seeds: np.ndarray, position: np.ndarray,
+                 rotation: np.ndarray | None = None) -> list[np.ndarray]:
+    """Every distinct validated configuration that the seeds lead to at one TCP target.
+
+    The one rule of the cost stage for an IK answer (a pose's representative configuration, a
+    point of a transport's path): the pre-check runs from every seed (`start_seeds`) on the
+    position, with the orientation too when `rotation` is given; placo starts from each answer
+    and its configuration counts only when `PlacoIK.valid` passes, so every configuration
+    returned puts the TCP within `Tolerances` of the target (1 mm; 0.01 rad where there is an
+    orientation), inside the joint limits, a human's soles and waist where they stand. Without
+    an orientation placo is asked for the orientation the pre-check ended with, which leaves it
+    free. An empty list means no seed reached the target: the caller says so, it never
+    substitutes a nearby answer. Configurations are full (model.nq) vectors, in seed order;
+    two that differ by under 1 mrad on every joint (a whole turn apart on a periodic joint
+    counts as equal) are one.
+    """
+    count = len(seeds)
+    mode = FULL if rotation is not None else POSITION
+    rotations = np.tile(np.eye(3) if rotation is None else rotation, (count, 1, 1))
+    q, reached, unfinished = batch.solve(np.tile(position, (count, 1)), rotations,
+                                         np.full(count, mode), seeds)
+    ends = batch.forward(q)[0] if rotation is None else rotations
+    periodic = periodic_joints(batch.chain)
+    indices = batch.chain.q_indices
+    found: list[np.ndarray] = []
+    for k in np.flatnonzero(reached | unfinished):
+        target = np.eye(4)
+        target[:3, :3], target[:3, 3] = ends[k], position
+        solution = solver.solve(target, q[k])
+        if solution is None:
+            continue
+        values = solution[indices]
+        if any(_same_posture(values, other[indices], periodic) for other in found):
+            continue
+        found.append(solution)
+    return found
+
+
+def _same_posture(a: np.ndarray, b: np.ndarray, periodic: np.ndarray) -> bool:
+    delta = a - b
+    delta = np.where(periodic, np.mod(delta + math.pi, TURN) - math.pi, delta)
+    return bool(np.all(np.abs(delta) < 1e-3))
+
+
+class PlacoPairIK:
+    """placo with two TCPs at their targets at once: a human's two hands on one part.
+
+    Both chains move (their shared trunk joints once); everything else is masked as in
+    `PlacoIK`. A target without an orientation leaves that TCP's orientation free (its frame
+    task's orientation weight is 0); validity is `PlacoIK.valid` for both frames at once.
+    """
+
+    def __init__(self, model: AgentModel, chains: tuple[Chain, Chain], tol: Tolerances,
+                 loop: LoopSettings) -> None:
+        self.model, self.chains, self.tol, self.loop = model, chains, tol, loop
+        solver = placo.KinematicsSolver(model.robot)
+        solver.enable_joint_limits(True)
+        solver.enable_velocity_limits(False)
+        solver.mask_fbase(True)
+        moving = {joint.name for chain in chains for joint in chain.joints}
+        for name in model.joint_names:
+            if name not in moving:
+                solver.mask_dof(name)
+        self.tasks = [solver.add_frame_task(chain.tcp, np.eye(4)) for chain in chains]
+        solver.add_regularization_task(REGULARISATION)
+        self.solver = solver
+        self._frames = [model.model.getFrameId(chain.tcp) for chain in chains]
+        self._supports = [(model.model.getFrameId(name), where)
+                          for name, where in model.supports.items()]
+        self._lower = model.lower[7:] - tol.joint
+        self._upper = model.upper[7:] + tol.joint
+
+    def solve(self, position: np.ndarray, rotation: np.ndarray | None,
+              start: np.ndarray) -> np.ndarray | None:
+        """A validated full configuration with both TCPs at the target, from `start` (full q)."""
+        robot = self.model.robot
+        robot.state.q = start.copy()
+        robot.update_kinematics()
+        target = np.eye(4)
+        target[:3, 3] = position
+        if rotation is not None:
+            target[:3, :3] = rotation
+        for task, chain in zip(self.tasks, self.chains, strict=True):
+            task.configure(chain.tcp, "soft", 1.0, 1.0 if rotation is not None else 0.0)
+            task.T_world_frame = target
+        history: list[float] = []
+        for _ in range(self.loop.max_steps):
+            self.solver.solve(True)
+            robot.update_kinematics()
+            solution = robot.state.q
+            score = self._score(solution, target, rotation is not None)
+            if score <= 1.0:
+                return solution.copy() if self._supported(solution) else None
+            history.append(score)
+            if (len(history) > self.loop.window
+                    and score >= self.loop.stall * history[-1 - self.loop.window]):
+                return None
+        return None
+
+    def _score(self, q: np.ndarray, target: np.ndarray, oriented: bool) -> float:
+        pin.framesForwardKinematics(self.model.model, self.model.data, q)
+        worst = 0.0
+        for fid in self._frames:
+            pose = self.model.data.oMf[fid].homogeneous
+            d = pose[:3, 3] - target[:3, 3]
+            worst = max(worst, math.sqrt(d @ d) / self.tol.position)
+            if oriented:
+                worst = max(worst, _angle(pose[:3, :3], target[:3, :3]) / self.tol.orientation)
+        return worst
+
+    def _supported(self, q: np.ndarray) -> bool:
+        joints = q[7:]
+        if (joints < self._lower).any() or (joints > self._upper).any():
+            return False
+        placed = self.model.data.oMf
+        return all(_close(placed[fid].homogeneous, where, self.tol.support_position,
+                          self.tol.support_orientation) for fid, where in self._supports)
+
+
+def pair_solutions(pair: PlacoPairIK, first: list[np.ndarray], second: list[np.ndarray],
+                   position: np.ndarray, rotation: np.ndarray | None) -> list[np.ndarray]:
+    """Every distinct validated configuration with both TCPs at one target.
+
+    Each hand's own solutions (`solve_target`) are the starts: every solution of the first hand,
+    with the second hand's own joints from its solution nearest in the joints both chains share,
+    is handed to `PlacoPairIK`, which moves the shared joints to suit both.
+    """
+    if not first or not second:
+        return []
+    chain_a, chain_b = pair.chains
+    shared = [j.q_index for j in chain_a.joints if j.name in {k.name for k in chain_b.joints}]
+    own_b = [j.q_index for j in chain_b.joints if j.q_index not in shared]
+    both = np.array(sorted({j.q_index for c in pair.chains for j in c.joints}), dtype=int)
+    periodic = np.zeros(len(both), dtype=bool)
+    found: list[np.ndarray] = []
+    for a in first:
+        b = min(second, key=lambda q: float(np.linalg.norm(q[shared] - a[shared])))
+        start = a.copy()
+        start[own_b] = b[own_b]
+        solution = pair.solve(position, rotation, start)
+        if solution is None:
+            continue
+        if any(_same_posture(solution[both], other[both], periodic) for other in found):
+            continue
+        found.append(solution)
+    return found

@@ -19,7 +19,7 @@ from compiler.graph import AndOrGraph, build_graph
 from compiler.lower import load_spec
 from compiler.plan import Plan, build_plan
 from compiler.reach_cache import ReachCache
-from compiler.solve import AgentSequence, Pin, Recost, Solution, solve
+from compiler.solve import Pin, Recost, Solution, TimedSequence, solve
 from compiler.spec import Spec
 
 Progress = Callable[[str, int, int], None]
@@ -73,26 +73,19 @@ def default_plan_path(spec_path: str | os.PathLike[str]) -> Path:
 
 
 def _recost(analysis: Analysis) -> Recost | None:
-    """With accumulated fatigue, a task's cost depends on what its agent did before it.
+    """With accumulated fatigue, a task's cost depends on what its agent did before it, and on
+    how long it rested in between.
 
-    The solver calls this with each agent's tasks in order; V is carried from task to task.
-    Without the schedule's times the tasks are taken back to back (no recovery in between), the
-    conservative reading; the final plan is then recomputed along its actual times.
+    The solver calls this with each agent's tasks and their times in the plan it found; V is
+    carried from task to task and recovers while the agent waits (eq. 4), so the costs are the
+    plan's own. The solver iterates until the plan it finds is its answer to those costs
+    (compiler.solve.api.solve).
     """
     if analysis.spec.settings.fatigue != "accumulated":
         return None
 
-    def recost(sequences: AgentSequence) -> CostTable:
-        timed: dict[str, list[tuple[str, float, float]]] = {}
-        for agent, tasks in sequences.items():
-            clock = 0.0
-            rows: list[tuple[str, float, float]] = []
-            for task in tasks:
-                duration = analysis.costs.duration(task, agent)
-                rows.append((task, clock, clock + duration))
-                clock += duration
-            timed[agent] = rows
-        return analysis.builder.recost(analysis.costs, timed)
+    def recost(sequences: TimedSequence) -> CostTable:
+        return analysis.builder.recost(analysis.costs, sequences)
 
     return recost
 
@@ -139,5 +132,6 @@ def compile_spec(
     solution = solve_analysis(analysis, solver=solver, time_limit=time_limit)
     if progress is not None:
         progress("allocation", 1, 1)
-    plan = build_plan(analysis.spec, analysis.graph, analysis.costs, solution)
+    plan = build_plan(analysis.spec, analysis.graph, analysis.costs, solution,
+                      analysis.builder)
     return analysis, solution, plan

@@ -11,7 +11,14 @@ The keys of plan.md are kept exactly; this module adds only keys, never renames:
 - per agent, `threshold_unit` beside `threshold`: a threshold of "%" is a share of each joint's
   effort limit, which only the URDF knows.
 - in `solver`, every level of the objective with its own bound, gap and proof, and what makes the
-  plan reproducible (workers, seed, resolutions).
+  plan reproducible (workers, seed, resolutions); `converged_reason` when, with accumulated
+  fatigue, the plan and its recomputed costs may not agree.
+- what the physical checks of `rolecast verify` (compiler/verify_physics.py) need to recompute
+  every finite cost without the spec: `poses` (world position, and orientation when the pose has
+  one), `physics` (the effort model, gravity and the sampling of eq. 2) and, per agent, `base`,
+  `body` (a human's stature and mass: the model is generated from them), `tcp` and
+  `fatigue_joints` (each tracked joint's capacity and threshold in Nm, and the TCP whose arm it
+  belongs to). Each step's `reach` names its `tcp`, and a transport's `path` lists its points.
 
 A hyperarc's `cost` is the cost of its own tasks: as assigned when chosen, at their cheapest (the
 DP's value) when not, null with a `reason` when no agent assignment exists. Infinite costs are
@@ -33,6 +40,7 @@ from compiler.resources import display_path
 from compiler.spec import Spec
 
 if TYPE_CHECKING:
+    from compiler.cost import CostBuilder
     from compiler.solve import Solution
 
 FORMAT: Literal["rolecast-plan"] = "rolecast-plan"
@@ -63,6 +71,33 @@ class PlanWeights(_Model):
     effort: float
 
 
+class PlanPlacement(_Model):
+    position: tuple[float, float, float]
+    """m, world frame"""
+    rpy: tuple[float, float, float]
+    """rad, R = Rz(y) Ry(p) Rx(r)"""
+
+
+class PlanBody(_Model):
+    height: float
+    """m"""
+    mass: float
+    """kg"""
+
+
+class PlanJoint(_Model):
+    """A joint whose fatigue is tracked (eqs. 4-6), with its parameters resolved."""
+
+    name: str
+    capacity: float
+    """C_i of eq. (4), Nm s"""
+    threshold: float
+    """tau_th,i of eq. (4), Nm (a threshold in % already turned into Nm)"""
+    arms: list[str]
+    """The TCPs whose arm this joint belongs to: V of a step done with a TCP is the mean over
+    its arm's joints (eq. 6)."""
+
+
 class PlanAgent(_Model):
     name: str
     kind: Literal["robot", "human"]
@@ -75,6 +110,40 @@ class PlanAgent(_Model):
     threshold_unit: Literal["Nm", "%"]
     weights: PlanWeights
     skills: list[str]
+    base: PlanPlacement | None = None
+    """Where the agent's base stands in the world (a human's: between the soles, on the floor)."""
+    body: PlanBody | None = None
+    """A human's stature and mass, from which the 31-DOF model is generated."""
+    tcp: list[str] = Field(default_factory=list)
+    """The TCP frames, in the agent's order (a human's hands; on a tie the first is taken)."""
+    fatigue_joints: list[PlanJoint] = Field(default_factory=list)
+
+
+class PlanPose(_Model):
+    name: str
+    position: tuple[float, float, float]
+    """m, world frame"""
+    rpy: tuple[float, float, float] | None
+    """rad; None when the pose leaves the orientation to the sampling of eq. (2)."""
+
+
+class PlanReachSettings(_Model):
+    radius: float
+    """m"""
+    samples: int
+    step: float
+    """rad"""
+    seed: int
+
+
+class PlanPhysics(_Model):
+    """The physical model the costs were computed with."""
+
+    effort: Literal["external", "body"]
+    """external: tau = J^T f_ext of the load and force; body: the agent's own weight, -g(q), too."""
+    gravity: float
+    """m/s^2"""
+    reach: PlanReachSettings
 
 
 class PlanNode(_Model):
@@ -140,6 +209,9 @@ class PlanSolver(_Model):
     fatigue: Literal["independent", "accumulated"]
     iterations: int
     converged: bool
+    converged_reason: str | None = None
+    """Why the plan and its recomputed costs may not agree (accumulated fatigue, converged
+    false)."""
 
 
 class Plan(_Model):
@@ -153,6 +225,8 @@ class Plan(_Model):
     tasks: list[PlanTask]
     objective: PlanObjective
     solver: PlanSolver
+    poses: list[PlanPose] = Field(default_factory=list)
+    physics: PlanPhysics | None = None
 
     def to_json(self) -> str:
         return self.model_dump_json(indent=2, by_alias=True) + "\n"
@@ -162,12 +236,17 @@ class PlanFileError(ValueError):
     """A file that is not a readable rolecast plan of this version."""
 
 
-def build_plan(spec: Spec, graph: AndOrGraph, costs: CostTable, solution: Solution) -> Plan:
+def build_plan(spec: Spec, graph: AndOrGraph, costs: CostTable, solution: Solution,
+               builder: CostBuilder | None = None) -> Plan:
     """The plan file of a solved spec.
 
     `costs` is the table given to solve(); with accumulated fatigue the plan shows the recomputed
-    costs the solution was measured with (solution.costs), as the objective does.
+    costs the solution was measured with (solution.costs), as the objective does. `builder`, the
+    cost stage that made the table, adds what the physical checks of verify need (the agents'
+    TCPs and tracked joints); without it (a table from elsewhere) those keys stay empty.
     """
+    from compiler.agents import GRAVITY
+
     table = solution.costs if solution.fatigue == "accumulated" else costs
     agents = [
         PlanAgent(
@@ -175,6 +254,10 @@ def build_plan(spec: Spec, graph: AndOrGraph, costs: CostTable, solution: Soluti
             urdf=display_path(a.urdf) if a.urdf else None, capacity=list(a.capacity),
             recovery=a.recovery, threshold=[a.threshold.value], threshold_unit=a.threshold.unit,
             weights=PlanWeights(**a.weights.model_dump()), skills=list(a.skills),
+            base=PlanPlacement(position=a.base.position, rpy=a.base.rpy),
+            body=PlanBody(height=a.body.height, mass=a.body.mass) if (
+                a.kind == "human" and a.body is not None) else None,
+            **_agent_physics(a.name, builder),
         )
         for a in spec.agents.values()
     ]
@@ -206,6 +289,7 @@ def build_plan(spec: Spec, graph: AndOrGraph, costs: CostTable, solution: Soluti
             costs=dict(row),
         ))
     levels = [PlanLevel(**lv.model_dump()) for lv in solution.levels]
+    settings = spec.settings
     return Plan(
         spec=SpecRef(path=spec.path, sha256=spec.sha256),
         agents=agents,
@@ -222,9 +306,34 @@ def build_plan(spec: Spec, graph: AndOrGraph, costs: CostTable, solution: Soluti
             reproducible=solution.reproducible, workers=solution.workers, seed=solution.seed,
             time_resolution=solution.time_resolution, cost_resolution=solution.cost_resolution,
             fatigue=solution.fatigue, iterations=solution.iterations,
-            converged=solution.converged,
+            converged=solution.converged, converged_reason=solution.converged_reason,
         ),
+        poses=[PlanPose(name=name, position=pose.placement.position,
+                        rpy=pose.placement.rpy if pose.oriented else None)
+               for name, pose in spec.poses.items()],
+        physics=PlanPhysics(effort=settings.effort, gravity=GRAVITY, reach=PlanReachSettings(
+            radius=settings.reach_radius, samples=settings.samples, step=settings.step,
+            seed=settings.seed)),
     )
+
+
+def _agent_physics(agent: str, builder: CostBuilder | None) -> dict[str, Any]:
+    """`tcp` and `fatigue_joints` of an agent, from the cost stage that priced it."""
+    if builder is None or agent not in builder.parameters:
+        return {}
+    kin = builder.kin
+    params = builder.parameters[agent]
+    tcps = kin.tcps(agent)
+    arms = {tcp: set(kin.arm_joints(agent, tcp)) for tcp in tcps}
+    return {
+        "tcp": list(tcps),
+        "fatigue_joints": [
+            PlanJoint(name=joint, capacity=float(params.capacity[k]),
+                      threshold=float(params.threshold[k]),
+                      arms=[tcp for tcp in tcps if joint in arms[tcp]])
+            for k, joint in enumerate(params.joints)
+        ],
+    }
 
 
 def write_plan(plan: Plan, path: str | Path) -> None:

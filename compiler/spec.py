@@ -177,6 +177,8 @@ class SkillUse(_Model):
     """N along the tool axis"""
     load: float | None = None
     """kg, as written with `load`"""
+    both_hands: bool = False
+    """`both hands`: a human does the task's chain with both hands, sharing the load."""
     span: Span
     spans: dict[str, Span] = Field(default_factory=dict)
 

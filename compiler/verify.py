@@ -25,7 +25,8 @@ class Violation:
     kind: str
     """structure, goal, alternative, unneeded, unassigned, unchosen-scheduled, unknown-agent,
     infinite-cost, duration, overlap, stage-order, child-order, together-start, together-agents,
-    hyperarc-cost, objective-cost, objective-makespan, makespan"""
+    hyperarc-cost, objective-cost, objective-makespan, makespan; and from compiler/verify_physics.py
+    physics-model, configuration, torque, fatigue, cost-terms"""
     message: str
     subjects: tuple[str, ...] = ()
 
@@ -55,7 +56,18 @@ def verify_plan(plan: Plan) -> list[Violation]:
     found.extend(_precedence(plan, tasks))
     found.extend(_together(plan, tasks))
     found.extend(_objective(plan, tasks, chosen_tasks))
+    found.extend(_physics(plan))
     return found
+
+
+def _physics(plan: Plan) -> list[Violation]:
+    """The physical checks (configurations, torques, fatigue along the plan's times): their own
+    module, which loads the agents' models only for a plan that carries what they need."""
+    if plan.physics is None:
+        return []
+    from compiler.verify_physics import physics_violations
+
+    return physics_violations(plan)
 
 
 def _structure(plan: Plan, tasks: dict[str, PlanTask]) -> list[Violation]:

@@ -237,7 +237,8 @@ def _tiring(instance: Instance, calls: list[dict[str, list[str]]]) -> Recost:
     """Each earlier task of the same agent makes the next one 20% dearer (a task the agent does
     not do is priced as if appended to its sequence)."""
 
-    def recost(sequence: dict[str, list[str]]) -> CostTable:
+    def recost(timed: dict[str, list[tuple[str, float, float]]]) -> CostTable:
+        sequence = {agent: [t for t, _, _ in rows] for agent, rows in timed.items()}
         calls.append(sequence)
         table: dict[str, dict[str, AgentTaskCost]] = {}
         for task, row in instance.costs.costs.items():
@@ -264,7 +265,7 @@ def test_accumulated_fatigue_iterates_to_consistent_costs() -> None:
     solution = solve(instance.graph, instance.costs, settings_like, recost=recost)
     assert solution.fatigue == "accumulated" and solution.iterations >= 2
     assert len(calls) >= 1
-    final = recost(solution.sequences())
+    final = recost(solution.timed_sequences())
     for task, assignment in solution.assignment.items():
         assert solution.costs.cost(task, assignment.agent) == pytest.approx(
             final.cost(task, assignment.agent))

@@ -12,6 +12,7 @@ from compiler.solve.api import (
     Recost,
     SettingsLike,
     Solution,
+    TimedSequence,
     solve,
 )
 from compiler.solve.astar import SearchLimit
@@ -29,5 +30,6 @@ __all__ = [
     "SearchLimit",
     "SettingsLike",
     "Solution",
+    "TimedSequence",
     "solve",
 ]

@@ -5,15 +5,18 @@ runs the chosen solver, and returns a `Solution` in the units of the spec: secon
 unscaled costs of the cost table. It never prints.
 
 Accumulated fatigue (settings.fatigue == 'accumulated'): a task's cost then depends on what its
-agent did before, which no cost table can hold in advance. The caller supplies
-`recost(sequence) -> CostTable`, where `sequence` maps every agent to the tasks it does, in the
-order it does them; the table it returns must give, for those (task, agent) pairs, the costs with
-the fatigue carried along that sequence, and for every other pair the cost the caller wants the
-next round to assume (the effort stage's choice, e.g. the task appended to that agent's sequence).
-The solver iterates to a consistent plan: solve with a table, recompute the costs of the plan found,
-solve again with the recomputed table, until the sequences repeat (converged) or `max_iterations`
-rounds have run; the plan returned is the best of the rounds by the recomputed costs, and every
-cost it reports is a recomputed one.
+agent did before, and on how long it rested since, which no cost table can hold in advance. The
+caller supplies `recost(sequence) -> CostTable`, where `sequence` maps every agent to the tasks it
+does, in the order it does them, each with the start and end the plan gives it; the table it
+returns must give, for those (task, agent) pairs, the costs with the fatigue carried along that
+schedule (recovery while the agent waits, eq. 4), and for every other pair the cost the caller
+wants the next round to assume (the effort stage's choice: the independent cost).
+The solver iterates to a consistent plan: solve with a table, recompute the costs of the plan found
+along its own times, solve again with the recomputed table, until a round returns the plan it was
+given (converged: the plan is the solver's answer to the very costs that describe it) or a plan
+comes back or `max_iterations` rounds have run (not converged, with the reason in
+`Solution.converged_reason`; the plan returned is then the best of the rounds by the recomputed
+costs). Either way every cost the returned plan reports is recomputed along its own schedule.
 """
 
 from __future__ import annotations
@@ -37,12 +40,13 @@ from compiler.solve.problem import (
     Problem,
     build_problem,
 )
-from compiler.solve.schedule import left_shift
 
 Objective = Literal["cost", "makespan"]
 AgentSequence = dict[str, list[str]]
 """agent -> the tasks it does, in the order it does them (by start time)."""
-Recost = Callable[[AgentSequence], CostTable]
+TimedSequence = dict[str, list[tuple[str, float, float]]]
+"""agent -> (task, start, end) of the tasks it does, by start time (s)."""
+Recost = Callable[[TimedSequence], CostTable]
 
 
 class NoFeasiblePlan(SpecError):
@@ -125,6 +129,8 @@ class Solution(_Model):
     fatigue: Literal["independent", "accumulated"] = "independent"
     iterations: int = 1
     converged: bool = True
+    converged_reason: str | None = None
+    """With accumulated fatigue and converged False: why the plan and its costs may not agree."""
     time_resolution: float
     cost_resolution: float = COST_RESOLUTION
 
@@ -137,13 +143,24 @@ class Solution(_Model):
         return self.levels[0].gap if self.levels else None
 
     def sequences(self) -> AgentSequence:
-        """agent -> its tasks by start time (the argument recost() receives)."""
+        """agent -> its tasks by start time."""
+        return {agent: [t for t, _, _ in rows] for agent, rows in self.timed_sequences().items()}
+
+    def timed_sequences(self) -> TimedSequence:
+        """agent -> (task, start, end) by start time (the argument recost() receives)."""
         order = {t: i for i, t in enumerate(self.costs.costs)}
-        result: AgentSequence = {}
+        result: TimedSequence = {}
         for task, a in sorted(self.assignment.items(),
                               key=lambda kv: (kv[1].start, order.get(kv[0], 0))):
-            result.setdefault(a.agent, []).append(task)
+            result.setdefault(a.agent, []).append((task, a.start, a.end))
         return result
+
+    def schedule_key(self) -> tuple[tuple[str, tuple[tuple[str, int, int], ...]], ...]:
+        """The plan's choices as a comparable value: every agent's tasks with their times."""
+        tick = self.time_resolution
+        return tuple(sorted(
+            (agent, tuple((t, round(start / tick), round(end / tick)) for t, start, end in rows))
+            for agent, rows in self.timed_sequences().items()))
 
 
 def solve(
@@ -207,25 +224,34 @@ def solve(
         raise ValueError("accumulated fatigue needs a recost(sequence) callback")
 
     table = costs
-    keys: list[tuple[tuple[str, tuple[str, ...]], ...]] = []
+    keys: list[tuple[tuple[str, tuple[tuple[str, int, int], ...]], ...]] = []
     measured: list[Solution] = []
+    reason: str | None = None
     for iteration in range(1, max_iterations + 1):
         found = once(table, max(limit - (time.perf_counter() - started), 0.1))
-        sequence = found.sequences()
-        key = tuple(sorted((a, tuple(ts)) for a, ts in sequence.items()))
+        key = found.schedule_key()
         if keys and keys[-1] == key:
+            # The solver's answer to the costs of the plan it was given is that plan: its costs
+            # (this round's table, recomputed along its own times) describe it.
             return found.model_copy(update={
                 "fatigue": "accumulated", "iterations": iteration, "converged": True,
                 "wall_s": time.perf_counter() - started,
             })
         cycled = key in keys
         keys.append(key)
-        table = recost(sequence)
+        table = recost(found.timed_sequences())
         again = _recosted(graph, table, found, pinned, release_time)
         if again is not None:
             measured.append(again)
         if cycled:
+            reason = (f"the solve came back to a plan of an earlier round after {iteration} "
+                      "rounds: the recomputed costs of each plan favour another; the plan kept "
+                      "is the best of the rounds by its costs recomputed along its own times")
             break
+    else:
+        reason = (f"{max_iterations} rounds without a plan that is the solver's answer to its own "
+                  "recomputed costs; the plan kept is the best of the rounds by its costs "
+                  "recomputed along its own times")
     if not measured:
         raise NoFeasiblePlan([Diagnostic(
             graph.nodes[graph.goal].span,
@@ -237,7 +263,7 @@ def solve(
     best = min(measured, key=lambda s: tuple(rank[o](s) for o in order))
     return best.model_copy(update={
         "fatigue": "accumulated", "iterations": len(keys), "converged": False,
-        "wall_s": time.perf_counter() - started,
+        "converged_reason": reason, "wall_s": time.perf_counter() - started,
     })
 
 
@@ -323,13 +349,18 @@ def _recosted(
     graph: AndOrGraph, table: CostTable, found: Solution, pinned: Mapping[str, Pin] | None,
     release_time: float,
 ) -> Solution | None:
-    """The same plan measured with the recomputed table (re-timed if durations changed), no
-    longer proven optimal; None when the recomputed costs make one of its assignments impossible."""
+    """The same plan at the same times measured with the table recomputed along those times, no
+    longer proven optimal; None when the recomputed costs make one of its assignments impossible.
+
+    A table that changed a duration would move the times the costs were recomputed along, so
+    that is refused rather than re-timed silently."""
     if any(table.cost(t, a.agent) == math.inf for t, a in found.assignment.items()):
         return None
+    for task, a in found.assignment.items():
+        if not a.pinned and abs(table.duration(task, a.agent) - (a.end - a.start)) > 1e-9:
+            raise ValueError(f"recost changed the duration of '{task}' on '{a.agent}'")
     problem = build_problem(graph, table, pinned=pinned, release_time=release_time)
-    ticks = {t: (a.agent, round(a.start / problem.tick)) for t, a in found.assignment.items()}
-    schedule = left_shift(problem, found.chosen, ticks)
+    schedule = {t: (a.agent, round(a.start / problem.tick)) for t, a in found.assignment.items()}
     raw = RawSolution(found.chosen, schedule, "FEASIBLE", [], found.wall_s, found.method, False)
     fresh = _solution(problem, run_dp(problem), raw, tuple(found.objective), found.solver,
                       found.workers, found.seed)

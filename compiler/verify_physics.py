@@ -1,0 +1,409 @@
+"""The physical checks of `rolecast verify`: the numbers behind every finite cost, recomputed.
+
+A plan carries, for every (task, agent) it prices, the configuration q held at each target, the
+static torques and the fatigue V of each step (plan.py). This module recomputes them from the
+agents' models and the plan alone, with pinocchio directly and the paper's equations written out
+again here, sharing no code with the cost stage (compiler/cost.py, agents.py, ik.py, fatigue.py):
+
+- q puts the TCP at its target by forward kinematics, within the IK's tolerances (1 mm, and
+  0.01 rad where the target has an orientation), every joint inside its limits;
+- tau = J(q)^T f_ext at q (the load's weight and the tool force, shared between the TCPs that
+  hold it; with `effort body` minus the gravity torques g(q));
+- V follows eqs. (5)-(6) along the plan's own times: from zero for each task with independent
+  fatigue; carried from task to task, recovering while the agent waits, with accumulated fatigue
+  (and from zero for an agent's priced but unassigned tasks, as the cost stage does);
+- the weighted terms of eq. (7) add up: bD * sum |log D| over the steps with a pose,
+  bV * |log(1 - V)|, and the total.
+
+Only finite costs are checked. A plan without the keys these checks need (written by another
+tool, or from a cost table of another source) is checked structurally only, by compiler/verify.py.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from compiler.cost_table import AgentTaskCost, StepCost
+from compiler.plan import Plan, PlanAgent
+from compiler.verify import Violation
+
+POSITION_TOL = 1e-3 + 1e-6
+"""m: the IK's position tolerance (compiler.ik.Tolerances), plus float slack."""
+ORIENTATION_TOL = 1e-2 + 1e-6
+"""rad"""
+LIMIT_TOL = 1e-6
+"""rad or m beyond a joint limit"""
+TORQUE_TOL = 1e-6
+"""Nm (plus the same relative)"""
+FATIGUE_TOL = 1e-6
+"""V is in [0, 1]"""
+COST_TOL = 1e-6
+
+
+@dataclass
+class _Body:
+    """One agent's model as this module builds it: pinocchio, placed in the world."""
+
+    model: pin.Model
+    data: pin.Data
+    root: np.ndarray
+    """4x4: the model's root in the world (a robot's base link; a human's pelvis, standing)."""
+    floating: bool
+
+    def configuration(self, q: Mapping[str, float]) -> np.ndarray:
+        config = pin.neutral(self.model)
+        if self.floating:
+            config[:7] = pin.SE3ToXYZQUAT(pin.SE3(self.root[:3, :3], self.root[:3, 3]))
+        for name, value in q.items():
+            if not self.model.existJointName(name):
+                raise KeyError(name)
+            jid = self.model.getJointId(name)
+            config[self.model.idx_qs[jid]] = value
+        return config
+
+    def world(self, frame_pose: np.ndarray) -> np.ndarray:
+        return frame_pose if self.floating else self.root @ frame_pose
+
+
+def physics_violations(plan: Plan) -> list[Violation]:
+    """Every physical number of the plan's finite costs that its models do not reproduce."""
+    if plan.physics is None:
+        return []
+    out: list[Violation] = []
+    bodies: dict[str, _Body] = {}
+    for agent in plan.agents:
+        if not agent.fatigue_joints or agent.base is None:
+            continue
+        try:
+            bodies[agent.name] = _load(agent)
+        except (OSError, ValueError, RuntimeError) as error:
+            out.append(Violation("physics-model", f"cannot load the model of '{agent.name}' to "
+                                 f"check its configurations and torques: {error}", (agent.name,)))
+    poses = {p.name: p for p in plan.poses}
+    agents = {a.name: a for a in plan.agents}
+    for task in plan.tasks:
+        for name, cost in task.costs.items():
+            if cost.total is None or name not in bodies:
+                continue
+            out.extend(_configurations(task.name, name, cost, bodies[name], poses))
+            out.extend(_torques(task.name, name, cost, bodies[name], plan))
+            out.extend(_terms(task.name, agents[name], cost))
+    out.extend(_fatigue(plan, agents, bodies))
+    return out
+
+
+# -- models -------------------------------------------------------------------------------------
+
+
+def _load(agent: PlanAgent) -> _Body:
+    from compiler.kinematics import clean_urdf
+
+    assert agent.base is not None
+    if agent.kind == "human":
+        from compiler.human_model import human_urdf
+
+        body = agent.body
+        text = human_urdf(body.height, body.mass) if body is not None else human_urdf()
+    else:
+        if agent.urdf is None:
+            raise ValueError("the plan names no URDF")
+        text = _urdf_file(agent.urdf).read_text(encoding="utf-8")
+    urdf = clean_urdf(text, agent.urdf or "human model")
+    base = np.eye(4)
+    base[:3, :3] = pin.rpy.rpyToMatrix(*agent.base.rpy)
+    base[:3, 3] = agent.base.position
+    if agent.kind == "human":
+        model = pin.buildModelFromXML(urdf, pin.JointModelFreeFlyer())
+        data = model.createData()
+        return _Body(model, data, base @ _standing(model, data), True)
+    model = pin.buildModelFromXML(urdf)
+    return _Body(model, model.createData(), base, False)
+
+
+def _urdf_file(name: str) -> Path:
+    from compiler.resources import robots_dir
+
+    path = Path(name)
+    if path.is_file():
+        return path
+    if path.parts and path.parts[0] == "robots":
+        shipped = robots_dir().joinpath(*path.parts[1:])
+        if shipped.is_file():
+            return shipped
+    raise OSError(f"no URDF file {name}")
+
+
+def _standing(model: pin.Model, data: pin.Data) -> np.ndarray:
+    """The pelvis pose that stands the model with the midpoint of its soles at the origin, level,
+    facing x, legs straight (every leg joint at 0): how a human's base is defined (language.md)."""
+    q = np.clip(pin.neutral(model), model.lowerPositionLimit, model.upperPositionLimit)
+    q[:7] = pin.neutral(model)[:7]
+    pin.framesForwardKinematics(model, data, q)
+    left = data.oMf[model.getFrameId("left_foot")].homogeneous
+    right = data.oMf[model.getFrameId("right_foot")].homogeneous
+    heading = left[:3, 0] + right[:3, 0]
+    yaw = math.atan2(heading[1], heading[0])
+    middle = np.eye(4)
+    middle[:3, :3] = pin.rpy.rpyToMatrix(0.0, 0.0, yaw)
+    middle[:3, 3] = 0.5 * (left[:3, 3] + right[:3, 3])
+    return np.linalg.inv(middle)
+
+
+# -- configurations -----------------------------------------------------------------------------
+
+
+def _angle(a: np.ndarray, b: np.ndarray) -> float:
+    cos = (float(np.trace(a.T @ b)) - 1.0) * 0.5
+    return math.acos(max(-1.0, min(1.0, cos)))
+
+
+def _targets(step: StepCost, poses: Mapping[str, object]
+             ) -> list[tuple[str, tuple[float, float, float], tuple[float, float, float] | None,
+                             Mapping[str, float], Sequence[str]]]:
+    """(what, position, rpy, q, tcps) of every configuration a step holds."""
+    out = []
+    if step.path:
+        tcps = step.reach.tcps if step.reach is not None else []
+        for k, point in enumerate(step.path, start=1):
+            out.append((f"path point {k} of {len(step.path)}", point.position, point.rpy, point.q,
+                        tcps))
+    elif step.reach is not None and step.reach.q and step.pose is not None:
+        pose = poses.get(step.pose)
+        if pose is not None:
+            out.append((f"pose {step.pose}", pose.position, pose.rpy,  # type: ignore[attr-defined]
+                        step.reach.q, step.reach.tcps or [step.reach.tcp or ""]))
+    return out
+
+
+def _configurations(task: str, agent: str, cost: AgentTaskCost, body: _Body,
+                    poses: Mapping[str, object]) -> list[Violation]:
+    out: list[Violation] = []
+    model, data = body.model, body.data
+    for step in cost.steps:
+        tcps = _step_tcps(step, cost)
+        for what, position, rpy, q, held in _targets(step, poses):
+            where = f"'{task}' on '{agent}', {step.skill} at {what}"
+            try:
+                config = body.configuration(q)
+            except KeyError as missing:
+                out.append(Violation("configuration", f"{where}: the model has no joint "
+                                     f"{missing}", (task,)))
+                continue
+            low, high = model.lowerPositionLimit, model.upperPositionLimit
+            over = [model.names[j] for j in range(2 if body.floating else 1, model.njoints)
+                    if not (low[model.idx_qs[j]] - LIMIT_TOL <= config[model.idx_qs[j]]
+                            <= high[model.idx_qs[j]] + LIMIT_TOL)]
+            if over:
+                out.append(Violation("configuration", f"{where}: joints outside their limits: "
+                                     f"{', '.join(over)}", (task,)))
+            pin.framesForwardKinematics(model, data, config)
+            for tcp in held or tcps:
+                if not model.existFrame(tcp):
+                    out.append(Violation("configuration", f"{where}: no TCP frame '{tcp}'",
+                                         (task,)))
+                    continue
+                pose = body.world(data.oMf[model.getFrameId(tcp)].homogeneous)
+                miss = float(np.linalg.norm(pose[:3, 3] - np.asarray(position)))
+                if miss > POSITION_TOL:
+                    out.append(Violation("configuration", f"{where}: {tcp} is {miss * 1e3:.2f} mm "
+                                         "from the target by forward kinematics", (task,)))
+                if rpy is not None:
+                    turn = _angle(pose[:3, :3], np.asarray(pin.rpy.rpyToMatrix(*rpy)))
+                    if turn > ORIENTATION_TOL:
+                        out.append(Violation("configuration", f"{where}: {tcp} is "
+                                             f"{math.degrees(turn):.2f} deg from the target's "
+                                             "orientation", (task,)))
+    return out
+
+
+def _step_tcps(step: StepCost, cost: AgentTaskCost) -> list[str]:
+    if step.reach is not None and step.reach.tcps:
+        return list(step.reach.tcps)
+    return list(cost.tcps)
+
+
+# -- torques ------------------------------------------------------------------------------------
+
+
+def _static_torques(body: _Body, q: Mapping[str, float], tcps: Sequence[str], load: float,
+                    force: float, gravity: float, own_weight: bool) -> dict[str, float]:
+    model, data = body.model, body.data
+    config = body.configuration(q)
+    pin.computeJointJacobians(model, data, config)
+    pin.framesForwardKinematics(model, data, config)
+    tau = np.zeros(model.nv)
+    share = 1.0 / max(1, len(tcps))
+    for tcp in tcps:
+        fid = model.getFrameId(tcp)
+        jacobian = pin.getFrameJacobian(model, data, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+        placement = body.world(data.oMf[fid].homogeneous)
+        rotation = body.root[:3, :3] if not body.floating else np.eye(3)
+        # A fixed-base model's Jacobian is in its base frame: turn the world force into it.
+        axis = placement[:3, 2]
+        f_world = share * (np.array([0.0, 0.0, -load * gravity]) - force * axis)
+        tau += jacobian[:3].T @ (rotation.T @ f_world)
+    if own_weight:
+        if body.floating:
+            tau -= pin.computeGeneralizedGravity(model, data, config)
+        else:
+            saved = model.gravity.linear.copy()
+            model.gravity.linear = body.root[:3, :3].T @ np.array([0.0, 0.0, -gravity])
+            tau -= pin.computeGeneralizedGravity(model, data, config)
+            model.gravity.linear = saved
+    return {model.names[j]: float(tau[model.idx_vs[j]]) for j in range(1, model.njoints)
+            if model.nvs[j] == 1}
+
+
+def _torques(task: str, agent: str, cost: AgentTaskCost, body: _Body,
+             plan: Plan) -> list[Violation]:
+    assert plan.physics is not None
+    out: list[Violation] = []
+    own = plan.physics.effort == "body"
+    for step in cost.steps:
+        tcps = _step_tcps(step, cost)
+        rows: list[tuple[str, Mapping[str, float], Mapping[str, float]]] = []
+        if step.path:
+            rows = [(f"path point {k} of {len(step.path)}", p.q, p.tau)
+                    for k, p in enumerate(step.path, start=1)]
+        elif step.reach is not None and step.reach.q:
+            rows = [(f"pose {step.pose}", step.reach.q, step.tau)]
+        for what, q, stated in rows:
+            try:
+                expected = _static_torques(body, q, tcps, step.load, step.force,
+                                           plan.physics.gravity, own)
+            except KeyError:
+                continue  # reported by the configuration check
+            for joint, value in stated.items():
+                want = expected.get(joint)
+                if want is None or abs(want - value) > TORQUE_TOL * (1.0 + abs(want)):
+                    out.append(Violation("torque", f"'{task}' on '{agent}', {step.skill} at {what}:"
+                                         f" tau of {joint} is {value:.6g} Nm, J^T f at q gives "
+                                         f"{want if want is None else round(want, 6)} Nm",
+                                         (task,)))
+    return out
+
+
+# -- fatigue ------------------------------------------------------------------------------------
+
+
+def _segments(cost: AgentTaskCost) -> list[tuple[float, Mapping[str, float], int]]:
+    """(duration, torques, step index) of every constant-torque stretch of the chain."""
+    out: list[tuple[float, Mapping[str, float], int]] = []
+    for k, step in enumerate(cost.steps):
+        if step.path:
+            out.extend((p.duration, p.tau, k) for p in step.path)
+        else:
+            out.append((step.duration, step.tau, k))
+    return out
+
+
+def _eq5(v: np.ndarray, tau: np.ndarray, dt: float, capacity: np.ndarray, recovery: float,
+         threshold: np.ndarray) -> np.ndarray:
+    """Eq. (5) over dt at constant torque: fatigue where the joint is loaded, else recovery."""
+    load = np.abs(tau)
+    loaded = (load > 0.0) & (load >= threshold)
+    return np.where(loaded, 1.0 - (1.0 - v) * np.exp(-load * dt / capacity),
+                    v * np.exp(-recovery * dt / capacity))
+
+
+def _run_task(agent: PlanAgent, cost: AgentTaskCost,
+              v0: np.ndarray) -> tuple[list[float], np.ndarray, float]:
+    """V (eq. 6) at the end of each step, the joints' V at the end, and the chain's duration."""
+    names = [j.name for j in agent.fatigue_joints]
+    capacity = np.array([j.capacity for j in agent.fatigue_joints])
+    threshold = np.array([j.threshold for j in agent.fatigue_joints])
+    tcps = cost.tcps or sorted({t for s in cost.steps if s.reach for t in s.reach.tcps})
+    arms = [[i for i, j in enumerate(agent.fatigue_joints) if tcp in j.arms] for tcp in tcps]
+    arms = [a for a in arms if a] or [list(range(len(names)))]
+    v = v0.copy()
+    ends = [v0.copy() for _ in cost.steps]
+    duration = 0.0
+    for dt, torques, k in _segments(cost):
+        tau = np.array([torques.get(n, 0.0) for n in names])
+        v = _eq5(v, tau, dt, capacity, agent.recovery, threshold)
+        ends[k] = v
+        duration += dt
+    for k in range(1, len(ends)):
+        if not any(index == k for _, _, index in _segments(cost)):
+            ends[k] = ends[k - 1]
+    means = [max(float(np.mean(e[a])) for a in arms) for e in ends]
+    return means, v, duration
+
+
+def _fatigue(plan: Plan, agents: Mapping[str, PlanAgent],
+             bodies: Mapping[str, _Body]) -> list[Violation]:
+    out: list[Violation] = []
+    accumulated = plan.solver.fatigue == "accumulated"
+    carried: dict[str, tuple[np.ndarray, float]] = {}
+    assigned = sorted((t for t in plan.tasks if t.agent is not None and t.start is not None),
+                      key=lambda t: (t.start or 0.0, t.end or 0.0, t.name))
+    along: set[tuple[str, str]] = set()
+    for task in assigned:
+        agent_name = task.agent or ""
+        agent = agents.get(agent_name)
+        cost = task.costs.get(agent_name)
+        if agent is None or cost is None or cost.total is None or agent_name not in bodies:
+            continue
+        v0 = np.zeros(len(agent.fatigue_joints))
+        if accumulated:
+            assert task.start is not None
+            v_end, clock = carried.get(agent_name, (v0, 0.0))
+            capacity = np.array([j.capacity for j in agent.fatigue_joints])
+            v0 = v_end * np.exp(-agent.recovery * max(task.start - clock, 0.0) / capacity)
+        means, v_last, duration = _run_task(agent, cost, v0)
+        if accumulated:
+            assert task.start is not None
+            carried[agent_name] = (v_last, task.start + duration)
+        along.add((task.name, agent_name))
+        out.extend(_compare(task.name, agent_name, cost, means,
+                            "along the plan's times" if accumulated else "from rest"))
+    for task in plan.tasks:
+        for agent_name, cost in task.costs.items():
+            agent = agents.get(agent_name)
+            if ((task.name, agent_name) in along or agent is None or cost.total is None
+                    or agent_name not in bodies):
+                continue
+            means, _, _ = _run_task(agent, cost, np.zeros(len(agent.fatigue_joints)))
+            out.extend(_compare(task.name, agent_name, cost, means, "from rest"))
+    return out
+
+
+def _compare(task: str, agent: str, cost: AgentTaskCost, means: Sequence[float],
+             how: str) -> list[Violation]:
+    out: list[Violation] = []
+    for step, v in zip(cost.steps, means, strict=False):
+        if abs(step.V - v) > FATIGUE_TOL:
+            out.append(Violation("fatigue", f"'{task}' on '{agent}': V after {step.skill} is "
+                                 f"{step.V:.6f}, eqs. (5)-(6) {how} give {v:.6f}", (task,)))
+    final = means[-1] if means else 0.0
+    if abs(cost.V - final) > FATIGUE_TOL:
+        out.append(Violation("fatigue", f"'{task}' on '{agent}': V is {cost.V:.6f}, eqs. (5)-(6) "
+                             f"{how} give {final:.6f}", (task,)))
+    return out
+
+
+# -- eq. (7) ------------------------------------------------------------------------------------
+
+
+def _terms(task: str, agent: PlanAgent, cost: AgentTaskCost) -> list[Violation]:
+    out: list[Violation] = []
+    w = agent.weights
+    dexterity = 0.0
+    for step in cost.steps:
+        if step.pose is not None and step.reach is not None and step.reach.D > 0:
+            dexterity += w.dexterity * abs(math.log(step.reach.D))
+    effort = w.effort * abs(math.log1p(-cost.V)) if cost.V < 1.0 else math.inf
+    checks = (("dexterity", cost.dexterity, dexterity), ("effort", cost.effort, effort),
+              ("total", cost.total, w.complexity * (cost.complexity or 0.0) + dexterity + effort))
+    for name, stated, expected in checks:
+        if stated is None or abs(stated - expected) > COST_TOL * (1.0 + abs(expected)):
+            out.append(Violation("cost-terms", f"'{task}' on '{agent.name}': the {name} term is "
+                                 f"{stated}, eq. (7) from its D and V gives {expected:.6g}",
+                                 (task,)))
+    return out
