@@ -18,6 +18,7 @@ import pinocchio as pin
 
 from compiler.dexterity import ReachProblem, ReachResult, TcpReach
 from compiler.diagnostics import Collector
+from compiler.ik import PlacoPairIK
 from compiler.kinematics import AgentKind, AgentModel, ModelError, read_urdf, transform
 from compiler.spec import Agent, Spec, Vec3
 
@@ -315,9 +316,9 @@ def rotation_of(rpy: Vec3) -> np.ndarray:
 
 
 @lru_cache(maxsize=8)
-def _pair_solver(urdf: str, kind: AgentKind, source: str, tcps: tuple[str, ...]) -> object:
+def _pair_solver(urdf: str, kind: AgentKind, source: str, tcps: tuple[str, ...]) -> PlacoPairIK:
     from compiler.dexterity import _agent
-    from compiler.ik import LoopSettings, PlacoPairIK, Tolerances
+    from compiler.ik import LoopSettings, Tolerances
 
     model = _agent(urdf, kind, source)
     return PlacoPairIK(model, (model.chain(tcps[0]), model.chain(tcps[1])), Tolerances(),

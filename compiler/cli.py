@@ -211,6 +211,8 @@ def cmd_compile(args: argparse.Namespace) -> int:
         f"objective: cost {plan.objective.cost:.3f}, makespan {plan.objective.makespan:.1f} s "
         f"({plan.solver.name}, {proof}, bound {plan.solver.bound}, gap {plan.solver.gap}, "
         f"{plan.solver.wall_s:.2f} s)")
+    if not plan.solver.converged:
+        console.print(f"accumulated fatigue: NOT converged: {plan.solver.converged_reason}")
     console.print(f"plan written to {output}")
     return EXIT_OK
 

@@ -600,7 +600,7 @@ class CostBuilder:
             params = self.parameters[agent_name]
             v = np.zeros(len(params.joints))
             clock = 0.0
-            for task, start, end in sorted(sequence, key=lambda s: (s[1], s[2], s[0])):
+            for task, start, _ in sorted(sequence, key=lambda s: (s[1], s[2], s[0])):
                 v = fatigue.rest(v, start - clock, params.capacity, params.recovery)
                 clock = start
                 old = costs[task][agent_name]

@@ -148,6 +148,8 @@ def _chain(tree: Tree) -> str:
                 words.append(f"{_k(_t(sub.children)[0].children)[0]} {tokens[0]}")
             elif sub.data == "at":
                 words.append(f"at {tokens[0]}")
+            elif sub.data == "both_hands":
+                words.append("both hands")
             else:
                 keyword = {"for_": "for", "force": "force", "load": "load"}[sub.data]
                 words.append(f"{keyword} {_quantity(_t(sub.children)[0])}")

@@ -681,6 +681,7 @@ class _Lowerer:
                 "for_": "duration",
                 "force": "force",
                 "load": "load",
+                "both_hands": "both_hands",
             }[sub.data]
             if key in spans or (key == "label" and "part" in spans):
                 self.errors.error(
@@ -698,6 +699,8 @@ class _Lowerer:
                 values["relation"] = str(_tokens(_trees(sub.children)[0].children)[0])
                 values["other"] = str(tokens[0])
                 self.names.check(str(tokens[0]), span_of(tokens[0], file), node_kinds, self.errors)
+            elif sub.data == "both_hands":
+                values["both_hands"] = True
             elif sub.data == "at":
                 values["pose"] = str(tokens[0])
                 self.names.check(str(tokens[0]), span_of(tokens[0], file), ("pose",), self.errors)

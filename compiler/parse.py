@@ -53,7 +53,7 @@ SETTING_NAMES = (
 )
 """Every setting, as a user writes its name."""
 SETTING_WORDS = tuple(dict.fromkeys(word for name in SETTING_NAMES for word in name.split()))
-MODIFIERS = ("with", "into", "onto", "at", "for", "force", "load")
+MODIFIERS = ("with", "into", "onto", "at", "for", "force", "load", "both")
 UNIT_WORDS = tuple(UNITS)
 
 _RESYNC = re.compile(r"^(?:" + "|".join(TOP_LEVEL) + r")\b", re.MULTILINE)

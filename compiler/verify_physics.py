@@ -30,7 +30,7 @@ import numpy as np
 import pinocchio as pin
 
 from compiler.cost_table import AgentTaskCost, StepCost
-from compiler.plan import Plan, PlanAgent
+from compiler.plan import Plan, PlanAgent, PlanPose
 from compiler.verify import Violation
 
 POSITION_TOL = 1e-3 + 1e-6
@@ -163,11 +163,13 @@ def _angle(a: np.ndarray, b: np.ndarray) -> float:
     return math.acos(max(-1.0, min(1.0, cos)))
 
 
-def _targets(step: StepCost, poses: Mapping[str, object]
-             ) -> list[tuple[str, tuple[float, float, float], tuple[float, float, float] | None,
-                             Mapping[str, float], Sequence[str]]]:
+_Held = tuple[str, tuple[float, float, float], tuple[float, float, float] | None,
+              Mapping[str, float], Sequence[str]]
+
+
+def _targets(step: StepCost, poses: Mapping[str, PlanPose]) -> list[_Held]:
     """(what, position, rpy, q, tcps) of every configuration a step holds."""
-    out = []
+    out: list[_Held] = []
     if step.path:
         tcps = step.reach.tcps if step.reach is not None else []
         for k, point in enumerate(step.path, start=1):
@@ -176,13 +178,13 @@ def _targets(step: StepCost, poses: Mapping[str, object]
     elif step.reach is not None and step.reach.q and step.pose is not None:
         pose = poses.get(step.pose)
         if pose is not None:
-            out.append((f"pose {step.pose}", pose.position, pose.rpy,  # type: ignore[attr-defined]
-                        step.reach.q, step.reach.tcps or [step.reach.tcp or ""]))
+            out.append((f"pose {step.pose}", pose.position, pose.rpy, step.reach.q,
+                        step.reach.tcps or [step.reach.tcp or ""]))
     return out
 
 
 def _configurations(task: str, agent: str, cost: AgentTaskCost, body: _Body,
-                    poses: Mapping[str, object]) -> list[Violation]:
+                    poses: Mapping[str, PlanPose]) -> list[Violation]:
     out: list[Violation] = []
     model, data = body.model, body.data
     for step in cost.steps:

@@ -54,14 +54,14 @@ def test_torques_agree_with_rnea_on_random_configurations(agent: str) -> None:
     bodies = AgentBodies(spec, loaded, {})
     entry = loaded[agent]
     model = entry.model
-    arm = bodies.arm_joints(agent, "right" if entry.agent.kind == "human" else None)
     tcp = next((t for t in entry.tcps if t.startswith("right")), entry.tcps[0])
+    arm = bodies.arm_joints(agent, tcp)
     rng = np.random.default_rng(11)
     for _ in range(25):
         joints = {j: float(rng.uniform(model.lower[model.model.idx_qs[model.model.getJointId(j)]],
                                         model.upper[model.model.idx_qs[model.model.getJointId(j)]]))
                   for j in arm}
-        tau = bodies.torques(agent, joints, "right", load=1.7, force=0.0)
+        tau = bodies.torques(agent, joints, [tcp], load=1.7, force=0.0)
         config = np.asarray(model.robot.state.q).copy()
         reference = _rnea_torque(model.model, config, tcp, np.array([0.0, 0.0, -1.7 * GRAVITY]))
         for joint in arm:

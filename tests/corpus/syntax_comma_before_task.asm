@@ -1,6 +1,6 @@
 
 # a ',' after a chain runs into the next task
-# expect: 11:11: expected a modifier (with, into, onto, at, for, force, load), 'parallel', 'task', 'together', ',' or '}', found ':'
+# expect: 11:11: expected a modifier (with, into, onto, at, for, force, load, both), 'parallel', 'task', 'together', ',' or '}', found ':'
 # hint: a ',' continues the chain: remove the ',' before 'task'
 import "lib/cell"
 
