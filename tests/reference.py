@@ -168,46 +168,74 @@ class Solver:
         config = body.q({})
         config[self.qi] = start
         local = target if body.human else np.linalg.inv(body.root) @ target
+        goal_p, goal_r = local[:3, 3], local[:3, :3]
+        damping = 1e-4 * np.eye(6 if oriented else 3)
+        turning = bool(self.turning.any())
         history: list[float] = []
         for _ in range(steps):
-            pin.framesForwardKinematics(model, data, config)
-            current = data.oMf[self.fid]
-            dp = local[:3, 3] - current.translation
-            dr = current.rotation @ pin.log3(current.rotation.T @ local[:3, :3])
-            ep, er = float(np.linalg.norm(dp)), float(np.linalg.norm(dr))
-            if ep <= 1e-3 and (not oriented or er <= 1e-2):
+            full = pin.computeFrameJacobian(model, data, config, self.fid,
+                                            pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+            current = pin.updateFramePlacement(model, data, self.fid)
+            rotation = current.rotation
+            dp = goal_p - current.translation
+            ep = math.sqrt(float(dp @ dp))
+            if oriented:
+                dr = rotation @ pin.log3(rotation.T @ goal_r)
+                er = math.sqrt(float(dr @ dr))
+                score = max(ep / 1e-3, er / 1e-2)
+            else:
+                score = ep / 1e-3
+            if score <= 1.0:
                 return config
-            score = max(ep / 1e-3, er / 1e-2 if oriented else 0.0)
             history.append(score)
             if len(history) > 15 and score > 0.98 * history[-16]:
                 return None
-            jac = pin.computeFrameJacobian(model, data, config, self.fid,
-                                           pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)[:, self.vi]
+            jac = full[:, self.vi]
             if oriented:
                 err = np.concatenate([dp * min(1.0, 0.1 / ep), dr * min(1.0, 0.5 / max(er, 1e-9))])
             else:
                 err, jac = dp * min(1.0, 0.1 / ep), jac[:3]
-            step = jac.T @ np.linalg.solve(jac @ jac.T + 1e-4 * np.eye(len(err)), err)
-            values = config[self.qi] + step
-            values = np.where(self.turning & (values > self.upper), values - 2 * math.pi, values)
-            values = np.where(self.turning & (values < self.lower), values + 2 * math.pi, values)
-            config[self.qi] = np.clip(values, self.lower, self.upper)
+            values = config[self.qi] + jac.T @ np.linalg.solve(jac @ jac.T + damping, err)
+            if turning:
+                values = np.where(self.turning & (values > self.upper), values - 2 * math.pi,
+                                  values)
+                values = np.where(self.turning & (values < self.lower), values + 2 * math.pi,
+                                  values)
+            config[self.qi] = np.minimum(np.maximum(values, self.lower), self.upper)
         return None
 
 
+def sphere_points(samples: int, rng: np.random.Generator) -> np.ndarray:
+    """Uniform random unit vectors, stratified: one drawn in each of `samples` cells of equal area
+    (bands of equal height, each cut into equal sectors; z uniform makes area uniform).
+
+    Each point is uniform within its cell, so the set is uniform on the sphere as eq. (2) asks,
+    with the clumping of independent draws removed; the points are not the index's lattice.
+    """
+    bands = max(1, round(math.sqrt(samples / 2)))
+    counts = [samples // bands + (1 if k < samples % bands else 0) for k in range(bands)]
+    out = []
+    for k, count in enumerate(counts):
+        for j in range(count):
+            z = -1.0 + 2.0 * (k + rng.random()) / bands
+            phi = 2.0 * math.pi * (j + rng.random()) / count
+            r = math.sqrt(max(0.0, 1.0 - z * z))
+            out.append((r * math.cos(phi), r * math.sin(phi), z))
+    return np.array(out)
+
+
 def reachability(body: Body, frame: str, centre: Sequence[float], rpy: Sequence[float] | None,
-                 radius: float, samples: int, step: float, seed: int) -> float:
-    """D = R / N of eq. (2) on independent uniform random points of the sphere.
+                 radius: float, samples: int, step: float, seed: int, restarts: int = 6) -> float:
+    """D = R / N of eq. (2) on independent random points of the sphere (`sphere_points`).
 
     Each point's frame has its z axis towards the centre (or, at a pose with an orientation,
-    that orientation), and is turned about its own z by `step` until the IK reaches it.
+    that orientation), and is turned about its own z by `step` until the IK reaches it from one
+    of its starts (the middle of the joint box and `restarts` random ones).
     """
     rng = np.random.default_rng(seed)
-    solver = Solver(body, frame, rng)
+    solver = Solver(body, frame, rng, restarts)
     reached = 0
-    for _ in range(samples):
-        direction = rng.standard_normal(3)
-        direction /= np.linalg.norm(direction)
+    for direction in sphere_points(samples, rng):
         point = np.asarray(centre) + radius * direction
         if rpy is not None:
             rotation = np.asarray(pin.rpy.rpyToMatrix(*rpy))
