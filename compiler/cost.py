@@ -414,6 +414,15 @@ class CostBuilder:
                                              duration=use.nominal_duration, load=load,
                                              force=force))
                 continue
+            if option.dexterity is None:
+                # A pose of the chain is out of reach with this hand: the option is infinite
+                # for that reason, and its configurations would explain nothing more.
+                complete = False
+                option.steps.append(StepCost(skill=use.skill, pose=use.pose,
+                                             duration=use.nominal_duration, load=load,
+                                             force=force))
+                step_ends.append(len(segments) - 1)
+                continue
             share = use.nominal_duration / len(targets)
             worst: tuple[float, Reach | None, dict[str, float]] = (-1.0, None, {})
             path: list[PathPoint] = []

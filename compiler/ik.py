@@ -484,6 +484,9 @@ def solve_target(batch: BatchIK, solver: PlacoIK, seeds: np.ndarray, position: n
     two that differ by under 1 mrad on every joint (a whole turn apart on a periodic joint
     counts as equal) are one.
     """
+    chain = batch.chain
+    if float(np.linalg.norm(position - chain.root_origin)) > chain.reach + solver.tol.position:
+        return []  # further from the chain's first joint than the chain is long: out for sure
     count = len(seeds)
     mode = FULL if rotation is not None else POSITION
     rotations = np.tile(np.eye(3) if rotation is None else rotation, (count, 1, 1))
