@@ -42,7 +42,7 @@ HUMAN_FRAMES = {"left_foot", "right_foot", "waist"}
 """Frames a human model must have: the soles and the waist are held where they stand (III.B)."""
 
 HUMAN_HANDS = ("right_hand", "left_hand")
-"""A human's default TCPs; the right hand comes first, so it wins a tie in dexterity."""
+"""A human's default TCPs, the right hand first (who wins a tie: compiler.cost.pick_hand)."""
 
 TCP_NAMES = ("tcp", "tool0", "ee_link", "end_effector", "tool")
 """Names a robot's tool-centre frame conventionally has, tried before its last link."""

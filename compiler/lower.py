@@ -685,7 +685,9 @@ class _Lowerer:
             }[sub.data]
             if key in spans or (key == "label" and "part" in spans):
                 self.errors.error(
-                    sub_span, f"{skill_name} has its {sub.data.rstrip('_')} given twice"
+                    sub_span,
+                    f"{skill_name} has its {sub.data.rstrip('_').replace('both_', 'both ')} "
+                    "given twice",
                 )
                 continue
             spans[key] = sub_span

@@ -355,3 +355,18 @@ def test_ur5_reachability_counts_what_an_independent_ik_reaches() -> None:
                 break
     assert reached >= 90
     assert ours.R >= reached - 1, (ours.R, reached)
+
+
+def test_both_hands_is_a_modifier_given_once_and_kept_by_fmt(
+        tmp_path: Path, assert_user_error: Any) -> None:
+    from compiler.fmt import format_text
+
+    spec = _spec("two_hands")
+    feed = next(t for t in spec.tasks() if t.name == "feed_BOX")
+    assert [u.both_hands for u in feed.chain] == [True, False, False]
+    text = (CELLS / "two_hands.asm").read_text()
+    assert format_text(text, "two_hands.asm") == text
+    twice = tmp_path / "twice.asm"
+    twice.write_text(text.replace("for 30 s both hands", "for 30 s both hands both hands"))
+    error = assert_user_error(lambda: load_spec(twice))
+    assert "hold has its both hands given twice" in str(error)

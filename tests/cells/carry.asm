@@ -12,6 +12,7 @@ agent operator : worker { base (1.10, 0, -0.75) yaw 180 deg }
 
 assembly done {
   feed H: pickup H at right_tray, transport H for 8 s, place H at bench
+
   join H -> done {
     task check: hold H at bench for 5 s
   }

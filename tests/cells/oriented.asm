@@ -12,10 +12,15 @@ part P "plate" { mass 500 g }
 
 agent cobot : panda  { base (0, 0, 0) }
 agent w1    : worker { base (1.10, 0, -0.75) yaw 180 deg }
-agent w2    : worker { base (0.55, 0.75, -0.75) yaw -90 deg body height 1.55 m, mass 55 kg }
+
+agent w2 : worker {
+  base (0.55, 0.75, -0.75) yaw -90 deg
+  body height 1.55 m, mass 55 kg
+}
 
 assembly done {
   feed P: pickup P at bench, transport P for 10 s, place P at b
+
   join P -> done {
     task hold_p: hold P at b for 20 s
   }

@@ -11,8 +11,16 @@ pose side  = (0.55, 0.15, 0.15)
 part A "bracket" { mass 1.5 kg }
 part B "cover"   { mass 300 g }
 
-agent cobot    : panda  { base (0, 0, 0) skills drill }
-agent operator : worker { base (1.10, 0, -0.75) yaw 180 deg tcp right_hand skills hold, align }
+agent cobot : panda {
+  base (0, 0, 0)
+  skills drill
+}
+
+agent operator : worker {
+  base (1.10, 0, -0.75) yaw 180 deg
+  tcp right_hand
+  skills hold, align
+}
 
 assembly done {
   # A and B are already on the bench.

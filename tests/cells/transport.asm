@@ -12,6 +12,7 @@ agent operator : worker { base (1.10, 0.40, -0.75) yaw 180 deg }
 
 assembly done {
   feed MT: pickup MT at cart, transport MT for 12 s, place MT at staging
+
   join MT -> done {
     task check: hold MT at staging for 5 s
   }

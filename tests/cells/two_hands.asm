@@ -13,6 +13,7 @@ agent operator : worker { base (1.10, 0, -0.75) yaw 180 deg }
 
 assembly done {
   feed BOX: pickup BOX at shelf both hands, transport BOX for 10 s, place BOX at bench
+
   join BOX -> done {
     task hold_box: hold BOX at bench for 30 s both hands
   }

@@ -15,11 +15,16 @@ pose gland = (0.45, -0.22, 0.08)
 
 part DOOR "hinged door" { mass 1.3 kg }
 
-agent ur     : ur5    { base (0, -0.85, 0) }
-agent fitter : worker { base (1.10, -0.42, -0.75) yaw 180 deg body height 1.68 m, mass 62 kg }
+agent ur : ur5 { base (0, -0.85, 0) }
+
+agent fitter : worker {
+  base (1.10, -0.42, -0.75) yaw 180 deg
+  body height 1.68 m, mass 62 kg
+}
 
 assembly done {
   feed DOOR: pickup DOOR at gland, transport DOOR, place DOOR at hinge
+
   join DOOR -> done {
     task hold_door: hold DOOR at hinge for 45 s
   }
