@@ -1,6 +1,6 @@
 """Benchmark of the reachability index D = R/N (eq. 2): one index at a time, on one core.
 
-    .venv/bin/python bench/bench_dexterity.py [--repeats 15] [--reference] [--brute]
+    .venv/bin/python bench/bench_dexterity.py [--repeats 15] [--reference] [--brute] [--root DIR]
 
 Each figure is the median wall time (and CPU time) of `reachability([problem], workers=1,
 cache=None)` over the repeats, after one warm-up run that loads the model (model loading is
@@ -12,6 +12,8 @@ rest pose at every (point, turn), with the same convergence test, and reports it
 (pinocchio only: the ready pose and 30 random restarts per point and turn) on the same points:
 the D that our index should find (10-35 s a pose).
 The paper's example is then compiled cold (empty cache, 2 workers) and warm.
+`--root DIR` imports `compiler` from another checkout (an older version of the code), to time
+two versions in one session on the same cases.
 """
 
 from __future__ import annotations
@@ -23,11 +25,14 @@ import statistics
 import sys
 import tempfile
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
+if "--root" in sys.argv[:-1]:
+    ROOT = Path(sys.argv[sys.argv.index("--root") + 1]).resolve()
 sys.path.insert(0, str(ROOT))
 
 from compiler.dexterity import (  # noqa: E402
@@ -47,7 +52,8 @@ from compiler.spec import Placement, Span  # noqa: E402
 SPAN = Span(file="bench", line=1, column=1, end_line=1, end_column=1)
 COBOT = Placement(position=(0.0, 0.0, 0.0), span=SPAN)
 WORKER = Placement(position=(1.10, 0.0, -0.75), rpy=(0.0, 0.0, math.pi), span=SPAN)
-TARGETS_MS = {"panda": 15.0, "human": 150.0}
+UR5 = Placement(position=(0.0, -0.85, 0.0), span=SPAN)
+TARGETS_MS = {"panda": 15.0, "human": 150.0, "ur5": 15.0}
 """Targets of issue 4: a Panda index <= 15 ms median, a human index (both hands) <= 150 ms."""
 
 
@@ -63,6 +69,13 @@ def cases() -> list[tuple[str, str, ReachProblem]]:
         return ReachProblem(agent="operator", pose=str(where), kind="human", urdf=human,
                             base=WORKER, position=where)
 
+    def ur5(where: tuple[float, float, float]) -> ReachProblem:
+        return ReachProblem(agent="ur", pose=str(where), kind="robot", tcp=("tool0",),
+                            urdf=read_urdf(ROOT / "robots" / "ur5.urdf"), base=UR5,
+                            position=where)
+
+    turned = (0.1, 0.0, math.pi / 2)
+
     return [
         ("panda", "reachable, in front (0.50, 0, 0.30)", robot((0.50, 0.0, 0.30))),
         ("panda", "reachable, paper's bench (0.55, 0, 0.10)", robot((0.55, 0.0, 0.10))),
@@ -74,6 +87,11 @@ def cases() -> list[tuple[str, str, ReachProblem]]:
         ("human", "reachable, paper's bench, both hands", person((0.55, 0.0, 0.10))),
         ("human", "reachable, (0.75, 0.20, 0.30), both hands", person((0.75, 0.20, 0.30))),
         ("human", "unreachable, paper's storage_sp, both hands", person((-0.20, -0.45, 0.05))),
+        ("panda", "oriented, (0.50, 0.10, 0.20) rpy (0.1, 0, 90 deg)",
+         replace(robot((0.50, 0.10, 0.20)), rpy=turned)),
+        ("human", "oriented, (0.50, 0.10, 0.20) rpy (0.1, 0, 90 deg), both hands",
+         replace(person((0.50, 0.10, 0.20)), rpy=turned)),
+        ("ur5", "reachable, control_box's hinge (0.60, -0.42, 0.17)", ur5((0.60, -0.42, 0.17))),
     ]
 
 
@@ -145,6 +163,7 @@ def main() -> int:
                         help="also report the brute-force D of the Panda rows")
     parser.add_argument("--no-compile", action="store_true",
                         help="skip compiling examples/aluminium_frame.asm")
+    parser.add_argument("--root", type=Path, help="import compiler from this checkout")
     args = parser.parse_args()
     print(f"load average before: {os.getloadavg()[0]:.2f} (2 cores)")
     for name, text in (("panda", read_urdf(ROOT / "robots" / "panda.urdf")),

@@ -133,7 +133,8 @@ class TcpReach(_Model):
     joints stay at the model's rest. The cost stage chooses among them (an ergonomic posture)."""
     reachable: bool
     """Whether the TCP reaches the pose's position at all: False with no solutions means out of
-    reach, True with none means only the pose's orientation is out of reach."""
+    reach, True with none means only the pose's orientation is out of reach. With R = 0 neither
+    is looked for (False, no solutions): the pose is out of reach for eq. (2) already."""
 
 
 class ReachResult(_Model):
@@ -353,7 +354,9 @@ def _solve(job: _Job) -> TcpReach:
     spins = np.stack([_about_z(k * job.step) for k in range(turns(job.step))])
     solved = _solve_turning(s, np.asarray(job.centre), points, frames, inside,
                             _Turns.of(s, spins, job.step))
-    solutions, reachable = _at_pose(s, job)
+    # With no point of the sphere reached the cost stage never asks for a posture here (D = 0
+    # makes the cost infinite), so the multi-start at the pose itself is not run.
+    solutions, reachable = _at_pose(s, job) if solved else ([], False)
     names = [joint.name for joint in s.chain.joints]
     return TcpReach(tcp=job.tcp, R=len(solved), N=job.samples, reachable=reachable,
                     solutions=[{name: float(v) for name, v in zip(names, q[s.chain.q_indices],
