@@ -75,17 +75,14 @@ def _tcps(cost: dict[str, Any], spec: Spec, agent: str) -> list[str]:
     return list(spec.agents[agent].tcp) or ["panda_hand_tcp"]
 
 
-def _stretches(body: Body, cost: dict[str, Any],
-               tcps: list[str]) -> list[list[tuple[float, dict[str, float]]]]:
+def _stretches(body: Body, cost: dict[str, Any], tcps: list[str],
+               own_weight: bool = False) -> list[list[tuple[float, dict[str, float]]]]:
     """(duration, torques by joint) of each step, the torques recomputed here from the plan's q."""
     out = []
     for step in cost["steps"]:
-        if step.get("path"):
-            out.append([(p["duration"], body.torques(body.q(p["q"]), tcps, step["load"],
-                                                     step["force"])) for p in step["path"]])
-        else:
-            out.append([(step["duration"], body.torques(body.q(step["reach"]["q"]), tcps,
-                                                        step["load"], step["force"]))])
+        held = step.get("path") or [{"duration": step["duration"], "q": step["reach"]["q"]}]
+        out.append([(p["duration"], body.torques(body.q(p["q"]), tcps, step["load"],
+                                                 step["force"], own_weight)) for p in held])
     return out
 
 
@@ -298,7 +295,7 @@ def test_a_tie_between_the_hands_goes_to_the_one_listed_first(compiled: dict[str
 
 def test_both_hands_share_the_load(compiled: dict[str, Any]) -> None:
     """`both hands`: both palms at the pose, each carrying half the load (tau = J_l^T f/2 +
-    J_r^T f/2), V the larger mean of the two arms."""
+    J_r^T f/2, and with `effort body` minus g(q)), V the larger mean of the two arms."""
     plan, spec = compiled["two_hands"], _spec("two_hands")
     body = Body.from_spec(spec.agents["operator"])
     model = Fatigue.of(spec.agents["operator"], body)
@@ -310,12 +307,14 @@ def test_both_hands_share_the_load(compiled: dict[str, Any]) -> None:
     bench = spec.poses["bench"].placement.position
     for frame in tcps:
         assert _at(body, step["reach"]["q"], frame, bench)[0] <= 1.5
-    tau = body.torques(body.q(step["reach"]["q"]), tcps, step["load"], 0.0)
+    assert spec.settings.effort == "body"
+    tau = body.torques(body.q(step["reach"]["q"]), tcps, step["load"], 0.0, own_weight=True)
     for joint, value in step["tau"].items():
         assert value == pytest.approx(tau[joint], abs=1e-6)
     assert any(j.startswith("left_") for j in step["tau"])
     assert any(j.startswith("right_") for j in step["tau"])
-    means, _, _ = model.run(tcps, np.zeros(len(model.names)), _stretches(body, cost, tcps))
+    means, _, _ = model.run(tcps, np.zeros(len(model.names)),
+                            _stretches(body, cost, tcps, own_weight=True))
     assert cost["V"] == pytest.approx(means[-1], abs=1e-6)
     one = _task(plan, "feed_BOX")["costs"]["operator"]
     assert one["hand"] == "both"
@@ -370,3 +369,91 @@ def test_both_hands_is_a_modifier_given_once_and_kept_by_fmt(
     twice.write_text(text.replace("for 30 s both hands", "for 30 s both hands both hands"))
     error = assert_user_error(lambda: load_spec(twice))
     assert "hold has its both hands given twice" in str(error)
+
+
+# -- rolecast verify: the physical checks --------------------------------------------------------
+
+
+def _verify(plan: dict[str, Any], where: Path) -> Any:
+    import os
+    import subprocess
+    import sys
+
+    path = where / "p.plan.json"
+    path.write_text(json.dumps(plan))
+    return subprocess.run([sys.executable, "-m", "compiler.cli", "verify", str(path)], cwd=ROOT,
+                          capture_output=True, text=True, timeout=120,
+                          env={**os.environ, "ROLECAST_CACHE_DIR": str(where / "cache")})
+
+
+def test_verify_rechecks_configurations_torques_and_fatigue(compiled: dict[str, Any],
+                                                            tmp_path: Path) -> None:
+    """A plan whose q misses its pose, whose torque is not J^T f at q, or whose V does not follow
+    eqs. (5)-(6) along its times is rejected by `rolecast verify`, each with its kind."""
+    import copy
+
+    plan = compiled["transport"]
+    assert _verify(plan, tmp_path).returncode == 0
+    feed = next(i for i, t in enumerate(plan["tasks"]) if t["name"] == "feed_MT")
+
+    def tampered(change: Any) -> str:
+        broken = copy.deepcopy(plan)
+        change(broken["tasks"][feed]["costs"]["operator"])
+        result = _verify(broken, tmp_path)
+        assert result.returncode == 1
+        assert "Traceback" not in result.stderr
+        return str(result.stderr)
+
+    def move_q(cost: dict[str, Any]) -> None:
+        cost["steps"][0]["reach"]["q"]["right_elbow_flexion"] += 0.2
+
+    def move_point(cost: dict[str, Any]) -> None:
+        cost["steps"][1]["path"][2]["position"][2] += 0.01
+
+    def bend_tau(cost: dict[str, Any]) -> None:
+        joint = next(iter(cost["steps"][2]["tau"]))
+        cost["steps"][2]["tau"][joint] += 0.5
+
+    def shift_v(cost: dict[str, Any]) -> None:
+        cost["steps"][1]["V"] += 0.01
+
+    assert "violation: configuration: 'feed_MT' on 'operator', pickup at pose cart" in tampered(
+        move_q)
+    assert "transport at path point 3 of 5" in tampered(move_point)
+    assert "violation: torque: 'feed_MT' on 'operator', place" in tampered(bend_tau)
+    assert "violation: fatigue: 'feed_MT' on 'operator': V after transport" in tampered(shift_v)
+
+
+def test_verify_follows_accumulated_fatigue_along_the_plan_s_times(compiled: dict[str, Any],
+                                                                   tmp_path: Path) -> None:
+    """Moving a task later changes the rest before it, so its V no longer follows."""
+    import copy
+
+    plan = copy.deepcopy(compiled["recovery"])
+    assert _verify(plan, tmp_path).returncode == 0
+    for task in plan["tasks"]:
+        if task["name"] in ("align_b",):
+            task["start"] += 30.0
+            task["end"] += 30.0
+    plan["objective"]["makespan"] += 30.0
+    for level in plan["solver"]["levels"]:
+        if level["name"] == "makespan":
+            level["value"] += 30.0
+            level["bound"] = None
+            level["gap"] = None
+            level["optimal"] = False
+    result = _verify(plan, tmp_path)
+    assert result.returncode == 1
+    assert "violation: fatigue: 'align_b' on 'operator'" in result.stderr
+    assert "along the plan's times" in result.stderr
+
+
+def test_the_schema_names_what_the_physical_checks_read() -> None:
+    from compiler.plan import plan_json_schema
+
+    schema = plan_json_schema()
+    assert {"poses", "physics"} <= set(schema["properties"])
+    agent = schema["$defs"]["PlanAgent"]["properties"]
+    assert {"base", "body", "tcp", "fatigue_joints"} <= set(agent)
+    assert "converged_reason" in schema["$defs"]["PlanSolver"]["properties"]
+    assert "path" in schema["$defs"]["StepCost"]["properties"]

@@ -18,3 +18,7 @@ assembly done {
     task hold_box: hold BOX at bench for 30 s both hands
   }
 }
+
+settings {
+  effort body   # the worker's own weight counts too
+}
