@@ -279,18 +279,8 @@ class CostBuilder:
         self.kin = kinematics
         self.parameters = {a.name: joint_parameters(a, kinematics) for a in spec.agents.values()}
         self.options: dict[tuple[str, str], list[HandOption]] = {}
-        self._chosen: dict[tuple[str, str], int] = {}
+        """Every hand option of every (task, agent), its torque profile kept for `recost`."""
         self._configurations: dict[tuple[object, ...], list[dict[str, float]]] = {}
-
-    @property
-    def efforts(self) -> dict[tuple[str, str], TaskEffort]:
-        """The chosen hand's torque profile of every (task, agent) that has one."""
-        out: dict[tuple[str, str], TaskEffort] = {}
-        for key, options in self.options.items():
-            chosen = options[self._chosen.get(key, 0)]
-            if chosen.effort is not None:
-                out[key] = chosen.effort
-        return out
 
     # -- one (task, agent) -------------------------------------------------------------------------
 
@@ -325,7 +315,6 @@ class CostBuilder:
         v0 = np.zeros(len(self.parameters[agent.name].joints))
         scored = [self._score(agent, o, v0) for o in options]
         chosen = pick_hand([s.total for s in scored])
-        self._chosen[(task.name, agent.name)] = chosen
         option, score = options[chosen], scored[chosen]
         if score.total is None:
             for o, sc in zip(options, scored, strict=True):

@@ -3,7 +3,7 @@
 
 human worker {
   body height 1.75 m, mass 75 kg
-  tcp left_hand, right_hand    # dexterity takes the better hand
+  tcp left_hand, right_hand    # a task takes the cheaper hand for its chain; a tie, the left
   skills all
   capacity 50                  # the paper's C_human: tires faster than the cobot
   recovery 1
