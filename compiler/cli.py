@@ -26,13 +26,13 @@ def _print_spec_error(error: SpecError) -> None:
     print(render_all(error), file=sys.stderr)
 
 
-def _load(path: str) -> tuple[object, object]:
+def _load(path: str, include: Sequence[str] = ()) -> tuple[object, object]:
     from compiler.graph import build_graph
     from compiler.lower import load_spec
 
     if not Path(path).is_file():
         raise UsageError(f"no such spec file: {path}")
-    spec = load_spec(path)
+    spec = load_spec(path, include)
     return spec, build_graph(spec)
 
 
@@ -40,7 +40,7 @@ def cmd_check(args: argparse.Namespace) -> int:
     from compiler.graph import AndOrGraph
     from compiler.spec import Spec
 
-    spec, graph = _load(args.spec)
+    spec, graph = _load(args.spec, args.include)
     assert isinstance(spec, Spec) and isinstance(graph, AndOrGraph)
     if not spec.assembly.name:
         print(f"{spec.path}: ok (a module: no assembly of its own)")
@@ -70,7 +70,7 @@ def cmd_graph(args: argparse.Namespace) -> int:
     from compiler.graph import AndOrGraph
     from compiler.graph_view import FORMATS
 
-    _, graph = _load(args.spec)
+    _, graph = _load(args.spec, args.include)
     assert isinstance(graph, AndOrGraph)
     print(FORMATS[args.format](graph, None))
     return EXIT_OK
@@ -150,7 +150,8 @@ def _analyse(args: argparse.Namespace) -> object:
         raise UsageError(f"no such spec file: {args.spec}")
     with _Progress() as progress:
         return analyse(
-            args.spec, workers=args.workers, use_cache=not args.no_cache, progress=progress
+            args.spec, workers=args.workers, use_cache=not args.no_cache, progress=progress,
+            include=args.include,
         )
 
 
@@ -195,7 +196,7 @@ def cmd_compile(args: argparse.Namespace) -> int:
     with _Progress() as progress:
         analysis, solution, plan = compile_spec(
             args.spec, workers=args.workers, use_cache=not args.no_cache, solver=args.solver,
-            time_limit=args.time_limit, progress=progress)
+            time_limit=args.time_limit, progress=progress, include=args.include)
     output = Path(args.output) if args.output else default_plan_path(args.spec)
     write_plan(plan, output)
     console = _console()
@@ -249,7 +250,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     from tui.app import run_command
 
     return int(run_command(args.target, speed=args.speed, manual=args.manual, log=args.log,
-                           resume=args.resume, seed=args.seed))
+                           resume=args.resume, seed=args.seed, include=args.include))
 
 
 def cmd_cache_clear(args: argparse.Namespace) -> int:
@@ -275,6 +276,14 @@ def _add_compute_options(parser: argparse.ArgumentParser) -> None:
         "--no-cache",
         action="store_true",
         help="compute every reachability index afresh, without the disk cache",
+    )
+
+
+def _add_include_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--include", action="append", default=[], metavar="DIR",
+        help="a folder the spec's imports may come from, besides the spec's own folder (and "
+        "below) and the shipped specs; may be given more than once",
     )
 
 
@@ -315,11 +324,13 @@ def _parser() -> argparse.ArgumentParser:
 
     check = sub.add_parser("check", help="check a spec and print a summary")
     check.add_argument("spec")
+    _add_include_option(check)
     check.set_defaults(run=cmd_check)
 
     graph = sub.add_parser("graph", help="print the AND/OR graph")
     graph.add_argument("spec")
     graph.add_argument("--format", choices=("text", "dot", "mermaid"), default="text")
+    _add_include_option(graph)
     graph.set_defaults(run=cmd_graph)
 
     fmt = sub.add_parser("fmt", help="print the spec in its canonical layout")
@@ -340,6 +351,7 @@ def _parser() -> argparse.ArgumentParser:
     costs = sub.add_parser("costs", help="print the cost of every task for every agent")
     costs.add_argument("spec")
     _add_compute_options(costs)
+    _add_include_option(costs)
     costs.set_defaults(run=cmd_costs)
 
     compile_ = sub.add_parser("compile", help="compile a spec into an allocation plan")
@@ -350,6 +362,7 @@ def _parser() -> argparse.ArgumentParser:
     compile_.add_argument("--time-limit", type=_positive_float, default=None,
                           help="seconds for the solver (default: the spec's setting, 30 s)")
     _add_compute_options(compile_)
+    _add_include_option(compile_)
     compile_.set_defaults(run=cmd_compile)
 
     verify = sub.add_parser("verify", help="check every constraint of a plan, without a solver")
@@ -370,6 +383,7 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--resume", action="store_true", help="continue a run from its log")
     run.add_argument("--seed", type=int, default=None,
                      help="seed of the simulated worker's gestures")
+    _add_include_option(run)
     run.set_defaults(run=cmd_run)
 
     cache = sub.add_parser("cache", help="manage the reachability cache")

@@ -129,6 +129,18 @@ def _load_mass(use: SkillUse, spec: Spec, graph: AndOrGraph) -> float:
     return sum(spec.parts[p].mass for p in node.parts) if node else 0.0
 
 
+def payload_exceeded(task: Task, agent: Agent, spec: Spec, graph: AndOrGraph) -> str | None:
+    """Why the agent cannot hold this task's load (more than its `payload`), or None."""
+    if agent.payload is None:
+        return None
+    for use in task.chain:
+        load = _load_mass(use, spec, graph)
+        if load > agent.payload:
+            return (f"{use.skill} holds {load:g} kg, more than {agent.name}'s payload of "
+                    f"{agent.payload:g} kg")
+    return None
+
+
 def _nearest_pose(chain: Sequence[SkillUse], index: int, direction: int) -> str | None:
     k = index + direction
     while 0 <= k < len(chain):
@@ -177,8 +189,12 @@ class CostBuilder:
         steps, effort, v_task, effort_reason = self._effort(task, agent, reaches)
         if effort_reason:
             reasons.append(effort_reason)
+        too_heavy = payload_exceeded(task, agent, self.spec, self.graph)
+        if too_heavy:
+            reasons.append(too_heavy)
         total: float | None = None
-        if complexity is not None and dexterity is not None and effort is not None:
+        if (complexity is not None and dexterity is not None and effort is not None
+                and too_heavy is None):
             total = agent.weights.complexity * complexity + dexterity + effort
         return AgentTaskCost(
             total=total,

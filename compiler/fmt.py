@@ -130,7 +130,7 @@ def _agent_field(f: Tree) -> str:
         if len(values) == 1 and not bracketed:
             return f"capacity {values[0]}"
         return "capacity [" + ", ".join(values) + "]"
-    if f.data in ("recovery", "threshold"):
+    if f.data in ("recovery", "threshold", "payload"):
         return f"{f.data} {_quantity(trees[0])}"
     weights = [f"{_k(w.children)[0]} {_quantity(_t(w.children)[0])}" for w in trees]
     return "weights { " + ", ".join(weights) + " }"

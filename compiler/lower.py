@@ -18,12 +18,14 @@ from typing import Any
 
 from lark import Token, Tree
 
-from compiler.diagnostics import Collector, SpecError, did_you_mean
+from compiler.diagnostics import Collector, Diagnostic, SpecError, did_you_mean
 from compiler.graph import build_graph
-from compiler.parse import AGENT_FIELDS, SETTING_NAMES, parse_bytes, span_of
+from compiler.parse import AGENT_FIELDS, SETTING_NAMES, bidi_warnings, parse_bytes, span_of
 from compiler.resources import robots_dir, specs_dir
+from compiler.safe_read import SPEC_LIMIT, ReadError, read_bytes
 from compiler.spec import (
     FORCE_SKILLS,
+    HUMAN_LIFT_LIMIT,
     SKILLS,
     Agent,
     AgentFields,
@@ -41,6 +43,7 @@ from compiler.spec import (
     SkillUse,
     Span,
     Spec,
+    SpecWarning,
     Step,
     Task,
     TaskStep,
@@ -128,6 +131,25 @@ def _resolve_import(name: str, importer: Path) -> list[Path]:
     return [importer.parent / name if name.endswith(".asm") else relative]
 
 
+def real_path(path: str | os.PathLike[str]) -> Path:
+    """The path with every symbolic link resolved; a loop is left for the open to report.
+
+    (`Path.resolve` raises RuntimeError on a loop in Python 3.11; `os.path.realpath` does not.)
+    """
+    return Path(os.path.realpath(path))
+
+
+def _within(path: Path, root: Path) -> bool:
+    return path == root or root in path.parents
+
+
+def import_roots(main: Path, include: Iterable[str | os.PathLike[str]] = ()) -> tuple[Path, ...]:
+    """The folders a spec may import from: its own (and below), the shipped specs, --include."""
+    roots = [real_path(main).parent, real_path(specs_dir())]
+    roots.extend(real_path(folder) for folder in include)
+    return tuple(dict.fromkeys(roots))
+
+
 def resolve_urdf(name: str, file: str) -> Path:
     """`urdf "name"`: robots/name.urdf of the project, else a path relative to the spec file."""
     plain = "/" not in name and "\\" not in name and not name.endswith(".urdf")
@@ -135,17 +157,20 @@ def resolve_urdf(name: str, file: str) -> Path:
         shipped = robots_dir() / f"{name}.urdf"
         if shipped.exists():
             return shipped
-    return (Path(file).resolve().parent / name).resolve()
+    return real_path(real_path(file).parent / name)
 
 
 class _Loader:
-    def __init__(self, errors: Collector) -> None:
+    def __init__(self, errors: Collector, roots: tuple[Path, ...]) -> None:
         self.errors = errors
+        self.roots = roots
         self.modules: list[_Module] = []
+        self.texts: dict[str, str] = {}
+        """Every file read, by its display name: the excerpts of diagnostics come from here."""
         self._loaded: set[Path] = set()
 
     def load(self, path: Path, display: str, stack: tuple[Path, ...], at: Span | None) -> None:
-        resolved = path.resolve()
+        resolved = real_path(path)
         if resolved in stack:
             assert at is not None
             cycle = stack[stack.index(resolved) :] + (resolved,)
@@ -155,13 +180,16 @@ class _Loader:
         if resolved in self._loaded:
             return
         try:
-            data = resolved.read_bytes()
-        except OSError as exc:
+            data = read_bytes(resolved, limit=SPEC_LIMIT, what="a spec")
+        except ReadError as exc:
             if at is None:
                 raise
-            self.errors.error(at, f"cannot read '{display}': {exc.strerror}")
+            self.errors.error(at, f"cannot read '{display}': {exc.reason}")
             return
         self._loaded.add(resolved)
+        text = data.decode("utf-8", errors="replace")
+        self.texts[display] = text
+        self.errors.diagnostics.extend(bidi_warnings(text, display))
         try:
             tree = parse_bytes(data, display)
         except SpecError as err:
@@ -174,13 +202,27 @@ class _Loader:
                 name = _string(token)
                 span = span_of(token, display)
                 candidates = _resolve_import(name, resolved)
-                found = next((c for c in candidates if c.is_file()), None)
+                found = next((c for c in candidates if os.path.lexists(c)), None)
                 if found is None:
                     tried = ", ".join(_display(c) for c in candidates)
                     self.errors.error(span, f"cannot find module '{name}'", f"looked for {tried}")
                     continue
+                if not any(_within(real_path(found), root) for root in self.roots):
+                    self.refuse(name, found, span)
+                    continue
                 self.load(found, _display(found), stack + (resolved,), span)
         self.modules.append(_Module(resolved, display, data, tree))
+
+    def refuse(self, name: str, found: Path, span: Span) -> None:
+        """An import outside the allowed folders: said without reading a byte of the file."""
+        where = _display(real_path(found))
+        folders = ", ".join(_display(root) for root in self.roots)
+        self.errors.error(
+            span,
+            f"cannot import '{name}': {where} is outside the folders this spec may import from",
+            f"a spec imports from its own folder and below, the shipped specs and the folders "
+            f"given with --include ({folders})",
+        )
 
 
 class _Lowerer:
@@ -356,6 +398,10 @@ class _Lowerer:
             agents=agents,
             assembly=assembly,
             settings=settings,
+            warnings=tuple(
+                SpecWarning(span=d.span, message=d.message, hints=d.hints)
+                for d in sorted(self.errors.warnings, key=Diagnostic.sort_key)
+            ),
         )
 
     def pose(self, tree: Tree, file: str) -> Pose:
@@ -445,6 +491,10 @@ class _Lowerer:
                 values["threshold"] = self.threshold(subtrees[0], file)
             elif f.data == "weights":
                 values["weights"] = self.weights(subtrees, file)
+            elif f.data == "payload":
+                payload = self.quantity(subtrees[0], file, ("mass",), "payload")
+                self.positive(payload, span_of(subtrees[0], file), "payload")
+                values["payload"] = payload
         return AgentFields(**values, spans=spans)
 
     def skills(self, tokens: list[Token], file: str) -> tuple[str, ...]:
@@ -551,6 +601,8 @@ class _Lowerer:
             recovery=merged["recovery"] if merged["recovery"] is not None else 1.0,
             threshold=merged["threshold"] or Threshold(value=0.0, unit="Nm"),
             weights=merged["weights"] or Weights(),
+            payload=merged["payload"] if merged["payload"] is not None or kind == "robot"
+            else HUMAN_LIFT_LIMIT,
             spans=spans,
             span=span,
         )
@@ -892,17 +944,31 @@ def lower_modules(modules: list[_Module], errors: Collector) -> Spec:
     return _Lowerer(errors, modules).lower()
 
 
-def load_spec(path: str | os.PathLike[str]) -> Spec:
-    """Parse, import, lower and check a spec file; raise SpecError with every error found."""
+def load_spec(
+    path: str | os.PathLike[str], include: Iterable[str | os.PathLike[str]] = ()
+) -> Spec:
+    """Parse, import, lower and check a spec file; raise SpecError with every error found.
+
+    Imports are read only from the spec's folder and below, the shipped specs, and the folders
+    in `include` (the command line's --include), after every symbolic link is resolved.
+    """
     errors = Collector()
     display = os.fspath(path)
-    loader = _Loader(errors)
+    loader = _Loader(errors, import_roots(Path(display), include))
     try:
         loader.load(Path(display), display, (), None)
-    except OSError as exc:
-        raise FileNotFoundError(f"{display}: {exc.strerror or exc}") from None
-    if errors.diagnostics or not loader.modules:
+    except ReadError as exc:
+        if exc.reason == "no such file":
+            raise FileNotFoundError(f"{display}: no such file") from None
+        span = Span(file=display, line=1, column=1, end_line=1, end_column=2)
+        raise SpecError([Diagnostic(span, f"cannot read the spec: {exc.reason}")]) from None
+    try:
+        if not loader.modules:
+            raise SpecError(errors.diagnostics)
         errors.raise_if_any()
-    spec = lower_modules(loader.modules, errors)
-    build_graph(spec)
+        spec = lower_modules(loader.modules, errors)
+        build_graph(spec)
+    except SpecError as error:
+        error.sources.update(loader.texts)
+        raise
     return spec

@@ -16,14 +16,15 @@ from __future__ import annotations
 
 import re
 import threading
+import unicodedata
 from collections.abc import Iterable
 from functools import lru_cache
-from importlib import resources
 
 from lark import Lark, Token, Tree
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
 from lark.lexer import PatternStr
 
+from compiler import parse_tables
 from compiler.diagnostics import Diagnostic, SpecError, did_you_mean
 from compiler.spec import Span
 from compiler.units import UNITS
@@ -39,6 +40,7 @@ AGENT_FIELDS = (
     "recovery",
     "threshold",
     "weights",
+    "payload",
 )
 SETTING_NAMES = (
     "reach radius",
@@ -104,29 +106,10 @@ def _whole_word(token: Token) -> Token:
     )
 
 
-def _grammar() -> str:
-    return resources.files("compiler").joinpath("grammar.lark").read_text(encoding="utf-8")
-
-
 @lru_cache(maxsize=1)
 def _parser() -> Lark:
-    plain = Lark(_grammar(), parser="lalr", lexer="basic", cache=True)  # lists the terminals
-    keywords = {
-        t.name: _whole_word
-        for t in plain.terminals
-        if isinstance(t.pattern, PatternStr) and _WORD.fullmatch(t.pattern.value)
-    }
-    return Lark(
-        _grammar(),
-        parser="lalr",
-        lexer="contextual",
-        propagate_positions=True,
-        strict=True,
-        lexer_callbacks=keywords,
-        # The LALR tables are built once per grammar and kept in the temporary directory: it
-        # halves the start of every command that parses (lark checks the grammar's hash).
-        cache=True,
-    )
+    """The parser, its tables built ahead of time (compiler/parse_tables.py says why)."""
+    return parse_tables.load(lambda: _whole_word)
 
 
 def span_of(item: Tree | Token, file: str) -> Span:
@@ -222,7 +205,7 @@ def _last_token(err: UnexpectedInput) -> Token | None:
     return last if isinstance(last, Token) else None
 
 
-_NUMBER_AT_END = re.compile(r"(?<![\w.])[+-]?(\d+(\.\d*)?|\.\d+)([eE][+-]?\d+)?$")
+_NUMBER_AT_END = re.compile(r"(?<![\w.])[+-]?([0-9]+(\.[0-9]*)?|\.[0-9]+)([eE][+-]?[0-9]+)?$")
 
 
 def _code_before(text: str, pos: int) -> str:
@@ -331,6 +314,9 @@ def _syntax_diagnostic(err: UnexpectedInput, file: str, text: str, base_line: in
             )
         if char == "'":
             hints: tuple[str, ...] = ('strings are written in double quotes: "like this"',)
+        elif char.isdigit() or char.isnumeric():
+            hints = (f"numbers are written with the digits 0-9; {char!r} is "
+                     f"{unicodedata.name(char, 'a digit of another script')}",)
         else:
             hints = (f"expected {expected_words(expected)}",) if expected else ()
         return Diagnostic(span, f"unexpected character {char!r}", hints)
@@ -422,6 +408,45 @@ def _decode(data: bytes, file: str) -> str:
 
 
 decode = _decode
+
+
+BIDI_CONTROLS = re.compile("[\u061c\u200e\u200f\u202a-\u202e\u2066-\u2069]")
+"""The characters that reorder how a line is displayed (Unicode's bidirectional controls)."""
+
+
+def bidi_warnings(text: str, file: str) -> list[Diagnostic]:
+    """A warning at every bidirectional control: the Trojan Source pattern.
+
+    Outside comments and strings the grammar refuses them anyway; inside, they can make a line
+    display in another order than it is read, so that code looks like a comment or a comment
+    hides code. One pass over the text.
+    """
+    found: list[Diagnostic] = []
+    if not BIDI_CONTROLS.search(text):
+        return found
+    for number, source in enumerate(text.split("\n"), 1):
+        for match in BIDI_CONTROLS.finditer(source):
+            if len(found) == MAX_BIDI_WARNINGS:
+                found.append(Diagnostic(
+                    _span(file, number, match.start() + 1),
+                    "more bidirectional control characters follow; only the first "
+                    f"{MAX_BIDI_WARNINGS} are reported", severity="warning"))
+                return found
+            comment = comment_start(source)
+            where = "comment" if comment is not None and match.start() > comment else "string"
+            char = match.group(0)
+            name = unicodedata.name(char, "bidirectional control")
+            found.append(Diagnostic(
+                _span(file, number, match.start() + 1),
+                f"a bidirectional control character (U+{ord(char):04X} {name}) in a {where}",
+                ("it can make the line display in another order than rolecast reads it (the "
+                 "Trojan Source attack): remove it",),
+                severity="warning",
+            ))
+    return found
+
+
+MAX_BIDI_WARNINGS = 100
 
 
 def _parse_chunk(chunk: str) -> Tree:

@@ -44,9 +44,12 @@ def analyse(
     workers: int | None = None,
     use_cache: bool = True,
     progress: Progress | None = None,
+    include: Iterable[str | os.PathLike[str]] = (),
 ) -> Analysis:
-    """Parse, check, load the agents' models, compute reachability and the cost table."""
-    spec = load_spec(path)
+    """Parse, check, load the agents' models, compute reachability and the cost table.
+
+    `include`: folders besides the spec's own that its imports may come from (--include)."""
+    spec = load_spec(path, include)
     graph = build_graph(spec)
     agents = load_agent_models(spec)
     problems = reach_problems(spec, agents)
@@ -131,9 +134,11 @@ def compile_spec(
     solver: str | None = None,
     time_limit: float | None = None,
     progress: Progress | None = None,
+    include: Iterable[str | os.PathLike[str]] = (),
 ) -> tuple[Analysis, Solution, Plan]:
     """The whole pipeline: the analysis, the solver's answer and the plan built from them."""
-    analysis = analyse(path, workers=workers, use_cache=use_cache, progress=progress)
+    analysis = analyse(path, workers=workers, use_cache=use_cache, progress=progress,
+                       include=include)
     if progress is not None:
         progress("allocation", 0, 1)
     solution = solve_analysis(analysis, solver=solver, time_limit=time_limit)

@@ -44,6 +44,12 @@ docs/language.md, and every example that reproduces the paper states its own wit
 LOAD_FROM_SUBJECT = frozenset({"pickup", "transport", "place", "align", "insert", "slide", "hold"})
 """Skills whose held load is their first part (the part being moved, aligned, inserted or held)."""
 
+HUMAN_LIFT_LIMIT = 23.0
+"""kg: the load constant of the revised NIOSH lifting equation (Waters, Putz-Anderson, Garg and
+Fine, "Revised NIOSH equation for the design and evaluation of manual lifting tasks",
+Ergonomics 36(7), 1993): the recommended weight limit under ideal lifting conditions, and so
+the most any person is given by default (`payload` sets another)."""
+
 FORCE_SKILLS = frozenset({"tool", "drill", "slide", "insert"})
 """Skills that may apply a `force` along the tool axis."""
 
@@ -129,6 +135,8 @@ class AgentFields(_Model):
     recovery: float | None = None
     threshold: Threshold | None = None
     weights: Weights | None = None
+    payload: float | None = None
+    """kg"""
     spans: dict[str, Span] = Field(default_factory=dict)
     """The span of each field that was given, by field name."""
 
@@ -157,6 +165,9 @@ class Agent(_Model):
     recovery: float
     threshold: Threshold
     weights: Weights
+    payload: float | None = None
+    """kg: the most the agent may hold; a task with a heavier load is infinite for it. None: no
+    limit is known (a robot whose spec gives none; a person's default is HUMAN_LIFT_LIMIT)."""
     spans: dict[str, Span]
     """The span of each field, where it was written (on the agent or on its type)."""
     span: Span
@@ -270,6 +281,14 @@ class Settings(_Model):
     spans: dict[str, Span] = Field(default_factory=dict)
 
 
+class SpecWarning(_Model):
+    """Something in a spec that loads but deserves a look (a bidirectional control character)."""
+
+    span: Span
+    message: str
+    hints: tuple[str, ...] = ()
+
+
 class Spec(_Model):
     path: str
     """The spec file as the user named it."""
@@ -283,6 +302,7 @@ class Spec(_Model):
     agents: dict[str, Agent]
     assembly: Assembly
     settings: Settings
+    warnings: tuple[SpecWarning, ...] = ()
 
     def tasks(self) -> list[Task]:
         """Every task of the assembly in source order: feeds first, then joins."""

@@ -22,6 +22,7 @@ robot ur5 {
   capacity [150, 150, 150, 28, 28, 28]
   recovery 1
   threshold 0 Nm
+  payload 5 kg   # Universal Robots UR5 technical specifications: 5 kg payload
 }
 
 # Stores. The shelves behind the Panda and the pallet behind the UR5 are out of the worker's

@@ -10,4 +10,5 @@ robot panda {
   recovery 1
   threshold 0 Nm
   weights { complexity 1, dexterity 1, effort 1 }
+  payload 3 kg                 # Franka Emika Panda datasheet: 3 kg payload
 }

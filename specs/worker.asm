@@ -9,4 +9,5 @@ human worker {
   recovery 1
   threshold 0 Nm
   weights { complexity 1, dexterity 1, effort 1 }
+  payload 23 kg                # NIOSH lifting equation's load constant (Waters et al. 1993)
 }

@@ -11,7 +11,7 @@ from __future__ import annotations
 import gc
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -402,7 +402,7 @@ def make_app(*, start: RunStart | None = None, job: Job | None = None, target: s
 
 
 def _compile_job(spec: Path, plan_path: Path, log_path: Path, resume: bool, sim: WorkerSim,
-                 seed: int | None) -> Job:
+                 seed: int | None, include: tuple[str, ...] = ()) -> Job:
     def job(progress: Progress) -> RunStart:
         import json
 
@@ -411,7 +411,7 @@ def _compile_job(spec: Path, plan_path: Path, log_path: Path, resume: bool, sim:
         from compiler.plan import write_plan
 
         try:
-            _, _, plan = pipeline.compile_spec(spec, progress=progress)
+            _, _, plan = pipeline.compile_spec(spec, progress=progress, include=include)
         except SpecError as error:
             raise RunLogError(render_all(error)) from None
         write_plan(plan, plan_path)
@@ -422,14 +422,15 @@ def _compile_job(spec: Path, plan_path: Path, log_path: Path, resume: bool, sim:
     return job
 
 
-def _spec_unchanged(spec: Path, data: dict[str, Any]) -> bool:
+def _spec_unchanged(spec: Path, data: dict[str, Any], include: tuple[str, ...] = ()) -> bool:
     from compiler.lower import load_spec
 
-    return load_spec(spec).sha256 == data.get("spec", {}).get("sha256")
+    return load_spec(spec, include).sha256 == data.get("spec", {}).get("sha256")
 
 
 def run_command(target: str, *, speed: float = 1.0, manual: bool = False, log: str | None = None,
-                resume: bool = False, seed: int | None = None) -> int:
+                resume: bool = False, seed: int | None = None,
+                include: Sequence[str] = ()) -> int:
     """`rolecast run SPEC_OR_PLAN`: 0 when the dashboard is quit, 1 for a plan or log problem,
     2 for a file that is not there. Errors are printed to stderr, never as a traceback."""
     path = Path(target)
@@ -445,11 +446,12 @@ def run_command(target: str, *, speed: float = 1.0, manual: bool = False, log: s
             raise LogExists(f"{log_path} exists: pass --resume to continue that run, "
                             "or remove the file to start again")
         if is_spec and not (resume and plan_path.is_file()):
-            app = make_app(job=_compile_job(path, plan_path, log_path, resume, sim, seed),
+            app = make_app(job=_compile_job(path, plan_path, log_path, resume, sim, seed,
+                                               tuple(include)),
                            target=target, speed=speed)
         else:
             data = read_plan_data(plan_path)
-            if is_spec and not _spec_unchanged(path, data):
+            if is_spec and not _spec_unchanged(path, data, tuple(include)):
                 raise RunLogError(f"{path} changed since {plan_path} was compiled for this "
                                   f"run; the run cannot resume (remove {log_path} to start "
                                   "again)")
