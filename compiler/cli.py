@@ -26,6 +26,16 @@ def _print_spec_error(error: SpecError) -> None:
     print(render_all(error), file=sys.stderr)
 
 
+def _print_warnings(spec: object) -> None:
+    """A spec's warnings (bidirectional controls...), rendered as its errors would be."""
+    from compiler.diagnostics import Diagnostic, render_warnings
+
+    warnings = getattr(spec, "warnings", ())
+    if warnings:
+        found = [Diagnostic(w.span, w.message, w.hints, severity="warning") for w in warnings]
+        print(render_warnings(found, {}), file=sys.stderr)
+
+
 def _load(path: str, include: Sequence[str] = ()) -> tuple[object, object]:
     from compiler.graph import build_graph
     from compiler.lower import load_spec
@@ -33,6 +43,7 @@ def _load(path: str, include: Sequence[str] = ()) -> tuple[object, object]:
     if not Path(path).is_file():
         raise UsageError(f"no such spec file: {path}")
     spec = load_spec(path, include)
+    _print_warnings(spec)
     return spec, build_graph(spec)
 
 
@@ -149,10 +160,12 @@ def _analyse(args: argparse.Namespace) -> object:
     if not Path(args.spec).is_file():
         raise UsageError(f"no such spec file: {args.spec}")
     with _Progress() as progress:
-        return analyse(
+        analysis = analyse(
             args.spec, workers=args.workers, use_cache=not args.no_cache, progress=progress,
             include=args.include,
         )
+    _print_warnings(analysis.spec)
+    return analysis
 
 
 def _console() -> object:
@@ -197,6 +210,7 @@ def cmd_compile(args: argparse.Namespace) -> int:
         analysis, solution, plan = compile_spec(
             args.spec, workers=args.workers, use_cache=not args.no_cache, solver=args.solver,
             time_limit=args.time_limit, progress=progress, include=args.include)
+    _print_warnings(analysis.spec)
     output = Path(args.output) if args.output else default_plan_path(args.spec)
     write_plan(plan, output)
     console = _console()

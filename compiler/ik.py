@@ -384,7 +384,14 @@ class PlacoIK:
         history: list[float] = []
         steps = self.loop.placo_steps if start is not None else self.loop.max_steps
         for _ in range(steps):
-            self.solver.solve(True)
+            try:
+                self.solver.solve(True)
+            except RuntimeError as error:
+                # placo's QP has no step at all (a target 1e9 m away): no solution from here,
+                # a failed attempt like any other, never an error of the compiler.
+                if "QPError" in str(error):
+                    return None
+                raise
             robot.update_kinematics()
             solution = robot.state.q
             if self.valid(solution, target):

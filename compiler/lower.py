@@ -55,6 +55,23 @@ from compiler.units import UNITS, convert, expected_words
 
 KINDS = ("pose", "part", "agent type", "agent", "subassembly", "task")
 
+MAX_SAMPLES = 10_000
+"""Points N of eq. (2) on one sphere: 10,000 take a human index (both hands) about 6 s and
+300 MB, the Panda's 2.5 s (measured; 100,000 ran for many minutes an index)."""
+MIN_STEP = math.radians(1.0)
+"""The finest turn about the tool's z axis: 360 attempts a point (0.01 deg made 36,000, and a
+MemoryError)."""
+MAX_ATTEMPTS = 60_000
+"""samples x turns per index: 10,000 points at the default 60 deg, or 1,000 at 6 deg (a human
+index: about 6 s and 320 MB each, measured)."""
+MAX_SEED = 2**31 - 1
+"""CP-SAT's random_seed is a 32-bit integer; the sampling seed is hashed and takes any."""
+
+
+def _turns(step: float) -> int:
+    """Attempts per point at this step (compiler.dexterity.turns, without importing numpy)."""
+    return max(1, math.ceil(2.0 * math.pi / step - 1e-9))
+
 
 @dataclass
 class _Module:
@@ -854,6 +871,13 @@ class _Lowerer:
             elif key == "step":
                 value = self.quantity(quantity, file, ("angle",), "step")
                 self.positive(value, qspan, "step")
+                if value is not None and 0 < value < MIN_STEP * (1 - 1e-12):
+                    self.errors.error(
+                        qspan, "step must be at least 1 deg",
+                        f"a step of {math.degrees(value):g} deg tries "
+                        f"{_turns(value):,} turns at every point; 1 deg is 360",
+                    )
+                    value = None
                 values["step"] = value
             elif key == "time_limit":
                 value = self.quantity(quantity, file, ("time",), "time limit")
@@ -865,14 +889,31 @@ class _Lowerer:
                 if value is not None and (value != int(value) or value < least):
                     self.errors.error(qspan, f"{key} must be a whole number of at least {least}")
                     value = None
-                if key == "samples" and value is not None and value > 100000:
-                    self.errors.error(qspan, "samples must be at most 100000")
+                if key == "samples" and value is not None and value > MAX_SAMPLES:
+                    self.errors.error(qspan, f"samples must be at most {MAX_SAMPLES:,}")
+                    value = None
+                if key == "seed" and value is not None and value > MAX_SEED:
+                    self.errors.error(
+                        qspan, f"seed must be at most {MAX_SEED:,}",
+                        "the solver (CP-SAT) takes a 32-bit seed",
+                    )
                     value = None
                 values[key] = int(value) if value is not None else None
         if objective:
             values["objective"] = tuple(objective)
         clean = {k: v for k, v in values.items() if v is not None}
-        return Settings(**clean, spans=spans)
+        settings = Settings(**clean, spans=spans)
+        attempts = settings.samples * _turns(settings.step)
+        if attempts > MAX_ATTEMPTS and ("samples" in clean or "step" in clean):
+            where = spans["step"] if "step" in clean else spans["samples"]
+            self.errors.error(
+                where,
+                f"samples {settings.samples:,} with a step of {math.degrees(settings.step):g} "
+                f"deg make {attempts:,} IK attempts per reachability index; at most "
+                f"{MAX_ATTEMPTS:,}",
+                "fewer samples or a larger step (each index would take minutes and gigabytes)",
+            )
+        return settings
 
     def objective_word(self, token: Token, file: str, objective: list[str]) -> None:
         word = str(token)
@@ -969,6 +1010,7 @@ def load_spec(
         spec = lower_modules(loader.modules, errors)
         build_graph(spec)
     except SpecError as error:
-        error.sources.update(loader.texts)
-        raise
+        combined = SpecError([*error.diagnostics, *errors.warnings])
+        combined.sources.update(loader.texts)
+        raise combined from None
     return spec

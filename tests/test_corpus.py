@@ -3,6 +3,7 @@
 Header lines (comments, so they do not change the spec):
 
     # expect: [FILE:]LINE:COL: message      one diagnostic, in the order they are reported
+                                           (`warning: message` for a warning)
     # hint: text                             a hint of the diagnostic above, in order
     # note: [FILE:]LINE:COL: text            a note of the diagnostic above, in order
 
@@ -89,7 +90,7 @@ def test_corpus_file(
             d.span.file,
             d.span.line,
             d.span.column,
-            d.message,
+            f"warning: {d.message}" if d.severity == "warning" else d.message,
             list(d.hints),
             [(s.file, s.line, s.column, text) for s, text in d.notes],
         )

@@ -530,6 +530,10 @@ def _model(problem: Problem, scope: Scope, horizon: int,
 
 
 def _solver(workers: int, seed: int, seconds: float, **params: object) -> cp_model.CpSolver:
+    if not 0 <= seed <= 2**31 - 1:
+        # CP-SAT takes a 32-bit seed (a TypeError deep inside it otherwise); the language and
+        # the plan's verifier bound it, so this is a caller's bug, said plainly.
+        raise ValueError(f"the solver's seed must be 0 to {2**31 - 1}, not {seed}")
     solver = cp_model.CpSolver()
     solver.parameters.num_workers = workers
     solver.parameters.random_seed = seed
