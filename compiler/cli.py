@@ -240,13 +240,24 @@ def cmd_verify(args: argparse.Namespace) -> int:
         print(f"rolecast: error: {error}", file=sys.stderr)
         return EXIT_INVALID
     violations = verify_plan(plan)
+    if args.spec and not violations:
+        from compiler.verify_costs import against_spec
+
+        if not Path(args.spec).is_file():
+            raise UsageError(f"no such spec file: {args.spec}")
+        against = against_spec(plan, args.spec, include=args.include, workers=args.workers,
+                               use_cache=not args.no_cache)
+        for note in against.notes:
+            print(f"{args.plan}: note: {note}", file=sys.stderr)
+        violations = against.violations
     for violation in violations:
         print(f"{args.plan}: violation: {violation}", file=sys.stderr)
     if violations:
         print(f"{len(violations)} violation{'s' if len(violations) != 1 else ''}", file=sys.stderr)
         return EXIT_INVALID
-    print(f"{args.plan}: ok (every constraint holds; objective cost {plan.objective.cost:.4f}, "
-          f"makespan {plan.objective.makespan:.1f} s)")
+    spec_too = " and its costs are the spec's" if args.spec else ""
+    print(f"{args.plan}: ok (every constraint holds{spec_too}; objective cost "
+          f"{plan.objective.cost:.4f}, makespan {plan.objective.makespan:.1f} s)")
     return EXIT_OK
 
 
@@ -379,8 +390,21 @@ def _parser() -> argparse.ArgumentParser:
     _add_include_option(compile_)
     compile_.set_defaults(run=cmd_compile)
 
-    verify = sub.add_parser("verify", help="check every constraint of a plan, without a solver")
+    verify = sub.add_parser(
+        "verify", help="check every constraint of a plan, without a solver",
+        description="Check a plan file on its own: every number is one, every constraint "
+        "holds (one alternative per needed node, stage and child order, together groups, one "
+        "task at a time per agent, durations) and the costs and the objective add up. "
+        "What only the spec knows is out of reach of a plan-only check: whether each cost is "
+        "the one the spec and the agents' models give (another agent's cost lowered, a pose's "
+        "reachability raised, a skill added), whether the graph is the spec's. --spec SPEC "
+        "recomputes those from the spec and compares.",
+    )
     verify.add_argument("plan")
+    verify.add_argument("--spec", help="recompute the team, the graph and every cost from this "
+                        "spec and compare them with the plan's (uses the reachability cache)")
+    _add_compute_options(verify)
+    _add_include_option(verify)
     verify.set_defaults(run=cmd_verify)
 
     schema = sub.add_parser("schema", help="print the JSON Schema of the plan file")

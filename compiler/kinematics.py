@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import difflib
 import math
+import os
 import xml.etree.ElementTree as ET
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -61,17 +62,22 @@ class ModelError(Exception):
 
 
 def read_urdf(path: str | Path) -> str:
-    """The text of a URDF file, with a ModelError instead of an OSError."""
+    """The text of a URDF file, with a ModelError instead of an OSError.
+
+    Read as every input is (compiler.safe_read): a regular file of bounded size, so a FIFO,
+    a device or a loop of symbolic links is an error that says so, never a hang."""
+    from compiler.safe_read import URDF_LIMIT, ReadError, read_text
+
     file = Path(path)
-    if not file.is_file():
+    if not os.path.lexists(file):
         where = file.parent if str(file.parent) not in ("", ".") else Path.cwd()
         near = sorted(p.name for p in where.glob("*.urdf")) if where.is_dir() else []
         hint = f"URDF files there: {', '.join(near)}" if near else "check the path in `urdf`"
         raise ModelError(f"URDF file not found: {file}", hint)
     try:
-        return file.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as error:
-        raise ModelError(f"cannot read URDF file {file}: {error}") from None
+        return read_text(file, limit=URDF_LIMIT, what="a URDF")
+    except ReadError as error:
+        raise ModelError(f"cannot read URDF file {file}: {error.reason}") from None
 
 
 def clean_urdf(text: str, source: str = "URDF") -> str:

@@ -20,7 +20,6 @@ null everywhere; the file never holds inf or NaN.
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
 
@@ -30,6 +29,7 @@ from compiler.atomic import write_text_atomic
 from compiler.cost_table import AgentTaskCost, CostTable
 from compiler.graph import AndOrGraph
 from compiler.resources import display_path
+from compiler.safe_read import PLAN_LIMIT, JSONError, ReadError, load_json, read_bytes
 from compiler.spec import Spec
 
 if TYPE_CHECKING:
@@ -232,38 +232,64 @@ def write_plan(plan: Plan, path: str | Path) -> None:
     write_text_atomic(path, plan.to_json())
 
 
-def read_plan(path: str | Path) -> Plan:
-    """Read a plan file; PlanFileError says plainly what is wrong with anything else."""
+def read_plan_json(path: str | Path) -> dict[str, Any]:
+    """A plan file's JSON object, read as any input is (compiler.safe_read: a regular file of
+    at most PLAN_LIMIT bytes; bounded integers and nesting); PlanFileError says what is wrong."""
     where = str(path)
     try:
-        text = Path(path).read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as error:
-        raise PlanFileError(f"{where}: cannot read the plan file: {error}") from None
+        raw = read_bytes(path, limit=PLAN_LIMIT, what="a plan")
+    except ReadError as error:
+        raise PlanFileError(f"{where}: cannot read the plan file: {error.reason}") from None
     try:
-        data: Any = json.loads(text)
-    except json.JSONDecodeError as error:
-        raise PlanFileError(
-            f"{where}: not a plan file: not JSON (line {error.lineno}, column {error.colno}: "
-            f"{error.msg})"
-        ) from None
+        data: Any = load_json(raw)
+    except JSONError as error:
+        raise PlanFileError(f"{where}: not a plan file: not JSON ({error})") from None
     if not isinstance(data, dict) or data.get("format") != FORMAT:
         raise PlanFileError(f"{where}: not a rolecast plan (no \"format\": \"{FORMAT}\")")
-    if data.get("version") != VERSION:
+    version = data.get("version")
+    # `True == 1` in Python, and pydantic's Literal[1] takes it: the type is checked here.
+    if type(version) is not int or version != VERSION:
         raise PlanFileError(
-            f"{where}: a rolecast plan of version {data.get('version')!r}; "
+            f"{where}: a rolecast plan of version {version!r}; "
             f"this rolecast reads version {VERSION}"
         )
+    return data
+
+
+_LISTS = {"tasks": "task", "hyperarcs": "hyperarc", "agents": "agent", "nodes": "node"}
+
+
+def _place(data: Any, loc: tuple[int | str, ...]) -> str:
+    """Where a validation error is, in the plan's words: `task 'align_cj': start`."""
+    if len(loc) >= 2 and loc[0] in _LISTS and isinstance(loc[1], int):
+        items = data.get(str(loc[0])) if isinstance(data, dict) else None
+        item = items[loc[1]] if isinstance(items, list) and 0 <= loc[1] < len(items) else None
+        name = item.get("name") if isinstance(item, dict) else None
+        what = _LISTS[str(loc[0])]
+        head = f"{what} {name!r}" if isinstance(name, str) else f"{what} number {loc[1] + 1}"
+        rest = ".".join(str(p) for p in loc[2:])
+        return f"{head}: {rest}" if rest else head
+    return ".".join(str(p) for p in loc) or "(top)"
+
+
+def plan_from_json(data: dict[str, Any], where: str) -> Plan:
+    """The Plan model of a plan file's JSON, validated strictly: `true` is not a number, `1.0`
+    is not a count, and an unknown key is an error; each problem named by its task or agent."""
     try:
-        return Plan.model_validate(data)
+        return Plan.model_validate(data, strict=True)
     except ValidationError as error:
-        problems = [
-            f"{'.'.join(str(p) for p in e['loc']) or '(top)'}: {e['msg']}"
-            for e in error.errors()[:5]
-        ]
+        problems = [f"{_place(data, tuple(e['loc']))}: {e['msg']}" for e in error.errors()[:5]]
         more = error.error_count() - len(problems)
         tail = f" (and {more} more)" if more > 0 else ""
         raise PlanFileError(f"{where}: a corrupt rolecast plan: " + "; ".join(problems)
                             + tail) from None
+    except RecursionError:
+        raise PlanFileError(f"{where}: a corrupt rolecast plan: nested too deeply") from None
+
+
+def read_plan(path: str | Path) -> Plan:
+    """Read a plan file; PlanFileError says plainly what is wrong with anything else."""
+    return plan_from_json(read_plan_json(path), str(path))
 
 
 def plan_json_schema() -> dict[str, Any]:

@@ -9,7 +9,6 @@ the fatigue model and the cost terms of eq. (7), which the what-if panel re-weig
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
@@ -183,21 +182,35 @@ class PlanDataError(ValueError):
     """A file that is not a rolecast plan this version can run."""
 
 
+MAX_SHOWN = 20
+"""Violations listed when a run refuses a plan (the rest are counted)."""
+
+
 def read_plan_data(path: str | Path) -> dict[str, Any]:
-    """A plan file's JSON, with the checks a run needs (the full model check is compile's job)."""
+    """A plan file's JSON, checked exactly as `rolecast verify` checks it.
+
+    A run starts only on a plan that verifies: a plan edited by hand or by another tool reaches
+    the Session whole and consistent, never as a traceback in the dashboard, a half log or a
+    run that waits forever (two tasks of a `together` on one agent). The pydantic model and
+    the verifier cost the start about 0.15 s; OR-Tools is still loaded only for a replan.
+    """
+    from compiler.plan import PlanFileError, plan_from_json, read_plan_json
+    from compiler.verify import verify_plan
+
     where = str(path)
     try:
-        data = json.loads(Path(path).read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError) as error:
-        raise PlanDataError(f"{where}: cannot read the plan file: {error}") from None
-    except json.JSONDecodeError as error:
-        raise PlanDataError(f"{where}: not a plan file: not JSON (line {error.lineno}, column "
-                            f"{error.colno}: {error.msg})") from None
-    if not isinstance(data, dict) or data.get("format") != "rolecast-plan":
-        raise PlanDataError(f'{where}: not a rolecast plan (no "format": "rolecast-plan")')
-    if data.get("version") != 1:
-        raise PlanDataError(f"{where}: a rolecast plan of version {data.get('version')!r}; "
-                            "this rolecast runs version 1")
+        data = read_plan_json(path)
+        plan = plan_from_json(data, where)
+    except PlanFileError as error:
+        raise PlanDataError(str(error)) from None
+    violations = verify_plan(plan)
+    if violations:
+        lines = [f"{where}: violation: {v}" for v in violations[:MAX_SHOWN]]
+        if len(violations) > MAX_SHOWN:
+            lines.append(f"... and {len(violations) - MAX_SHOWN} more")
+        count = f"{len(violations)} violation{'s' if len(violations) != 1 else ''}"
+        raise PlanDataError(f"{where} does not verify ({count}; `rolecast verify` says the "
+                            "same), so it is not run:\n" + "\n".join(lines))
     try:
         view_from_dict(data)
     except (KeyError, TypeError, ValueError, StopIteration) as error:

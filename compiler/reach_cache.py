@@ -4,8 +4,11 @@ Section III.B of the paper: computing reachability "is considerably expensive an
 approach would be to compute the map offline once, then save the values for future use". An entry
 is one JSON file named by the hash of everything that changes its answer (compiler/dexterity.py
 builds the key). A file that cannot be read, parsed or matched to its key is a miss: it is rebuilt
-and replaced, never trusted and never fatal. Writes go to a temporary file in the same directory
-and are renamed over the entry, so a killed process leaves either the old entry or the new one.
+and replaced, never trusted and never fatal; an entry is read as any input is
+(compiler.safe_read: a regular file of bounded size), so a FIFO or a link to /dev/zero planted
+in its place costs a recomputation, never a hang. Writes go to a temporary file in the same
+directory and are renamed over the entry, so a killed process leaves either the old entry or the
+new one.
 """
 
 from __future__ import annotations
@@ -18,6 +21,8 @@ from pathlib import Path
 from typing import Any
 
 import platformdirs
+
+from compiler.safe_read import CACHE_LIMIT, JSONError, ReadError, load_json, read_bytes
 
 ENV_DIR = "ROLECAST_CACHE_DIR"
 """Overrides the cache directory (tests and CI point it at a temporary one)."""
@@ -47,9 +52,9 @@ class ReachCache:
     def get(self, key: str) -> dict[str, Any] | None:
         """The stored value for `key`, or None when absent, unreadable, truncated or not its own."""
         try:
-            entry = json.loads(self.path(key).read_text(encoding="utf-8"))
-        except (OSError, UnicodeDecodeError, ValueError):
-            return None
+            entry = load_json(read_bytes(self.path(key), limit=CACHE_LIMIT, what="a cache entry"))
+        except (ReadError, JSONError):
+            return None  # absent, a FIFO, a device, a link loop, too big, not JSON: a miss
         if (not isinstance(entry, dict) or entry.get("format") != FORMAT
                 or entry.get("key") != key or not isinstance(entry.get("value"), dict)):
             return None
@@ -61,7 +66,8 @@ class ReachCache:
         text = json.dumps({"format": FORMAT, "key": key, "value": value}, sort_keys=True)
         temporary: str | None = None
         try:
-            self.directory.mkdir(parents=True, exist_ok=True)
+            # Owner-only: what another user could put here would be read as our results.
+            self.directory.mkdir(mode=0o700, parents=True, exist_ok=True)
             handle, temporary = tempfile.mkstemp(prefix=".tmp-", suffix=".json",
                                                  dir=self.directory)
             with os.fdopen(handle, "w", encoding="utf-8") as stream:

@@ -9,13 +9,23 @@ whose header names another plan is refused before a byte of it changes.
 
 The hash is over a canonical form of the plan's JSON (sorted keys, no spaces), not over the file's
 bytes: re-indenting a plan file does not orphan its log, changing one number does.
+
+One writer per log: a run holds an exclusive lock (flock) on its log from the moment it opens it
+until it ends, and a second `rolecast run` on the same log is refused with one line. A damaged
+line in the middle of a log (a disk error, a hand edit) does not cost the events after it: when
+the later lines carry on the numbering, the bad line is skipped with a warning naming it; when
+an event is missing (the later lines cannot be replayed without it) the resume is refused,
+nothing changed, with how to repair. A log of 0 bytes (a run killed before its first line) holds
+no run and is taken over by the next one.
 """
 
 from __future__ import annotations
 
+import fcntl
 import hashlib
 import json
 import os
+import stat
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -23,6 +33,7 @@ from typing import IO, Any
 
 from compiler.execute import Event, Replan, ReplayError, Session, WorkerSim
 from compiler.plan_view import view_from_dict
+from compiler.safe_read import LOG_LIMIT, JSONError, ReadError, load_json, read_bytes
 
 LOG_FORMAT = "rolecast-run-log"
 LOG_VERSION = 1
@@ -38,6 +49,61 @@ class LogMismatch(RunLogError):
 
 class LogExists(RunLogError):
     """A fresh run would overwrite an existing log."""
+
+
+class LogInUse(RunLogError):
+    """Another run holds the log."""
+
+
+def log_in_the_way(path: str | os.PathLike[str]) -> bool:
+    """True when a fresh run may not start at `path`: something is there that is not an empty
+    log (a 0-byte file is what a run killed before its first line leaves, and holds no run)."""
+    try:
+        info = os.stat(path)
+    except FileNotFoundError:
+        return os.path.lexists(path)  # a dangling link: in the way too
+    except OSError:
+        return True
+    return not (stat.S_ISREG(info.st_mode) and info.st_size == 0)
+
+
+def _exists_message(target: Path) -> str:
+    return (f"{target} exists: pass --resume to continue that run, or remove the file to start "
+            "again")
+
+
+def _lock(handle: IO[bytes], target: Path) -> None:
+    """Hold the log for this run alone; released when the file is closed (or the run dies)."""
+    try:
+        fcntl.flock(handle.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        handle.close()
+        raise LogInUse(f"{target} is in use by another run (one run writes a log at a time); "
+                       "wait for it to end, or pass --log to use another file") from None
+    except OSError as error:
+        handle.close()
+        raise RunLogError(f"{target}: cannot lock the run log ({error.strerror})") from None
+
+
+def _open_regular(target: Path) -> IO[bytes]:
+    """The log opened for reading and writing, refused unless it is a regular file."""
+    try:
+        info = os.stat(target)
+    except FileNotFoundError:
+        raise RunLogError(f"{target}: no run log to resume (run without --resume to start)"
+                          ) from None
+    except OSError as error:
+        raise RunLogError(f"{target}: cannot open the run log ({error.strerror})") from None
+    if not stat.S_ISREG(info.st_mode):
+        raise RunLogError(f"{target}: not a regular file, so not a run log")
+    try:
+        handle = open(target, "r+b")
+    except OSError as error:
+        raise RunLogError(f"{target}: cannot open the run log ({error.strerror})") from None
+    if not stat.S_ISREG(os.fstat(handle.fileno()).st_mode):
+        handle.close()
+        raise RunLogError(f"{target}: not a regular file, so not a run log")
+    return handle
 
 
 def plan_hash(data: Mapping[str, Any]) -> str:
@@ -62,53 +128,98 @@ def _encode(record: Mapping[str, Any]) -> bytes:
 
 @dataclass
 class LogContents:
-    """What a log file holds, up to its first damaged line."""
+    """What a log file holds: its events, and what was wrong with the lines that are not."""
 
     header: dict[str, Any]
     events: list[Event]
     valid_bytes: int
-    """Length of the valid prefix (header and whole, well-formed event lines)."""
+    """Where the last event line ends: what a resume keeps (a damaged tail is cut off)."""
     damage: str | None = None
-    """What was wrong after the valid prefix (None: the file ends cleanly)."""
+    """What was wrong after the last event (None: the file ends cleanly)."""
     dropped_bytes: int = 0
+    skipped: list[str] = field(default_factory=list)
+    """Damaged lines between events, kept in the file and passed over: `line 7 is ...`."""
+    gap: str | None = None
+    """An event is missing before later ones: the log cannot be replayed as it is."""
+
+    def header_lines_before_gap(self) -> int:
+        """Lines up to the last event before the gap (the header and the events kept)."""
+        return 1 + len(self.events) + len(self.skipped)
 
 
-def read_log(path: str | os.PathLike[str]) -> LogContents:
-    """Parse a log, stopping at the first line that is torn, not JSON, or out of sequence."""
-    raw = Path(path).read_bytes()
+def _event_or_why(line: bytes, expected: int) -> tuple[Event | None, str, int | None]:
+    """(event, '', n) for the next event; (None, why, n or None) for anything else."""
+    try:
+        event = load_json(line)
+    except JSONError:
+        return None, "is not valid JSON", None
+    if not isinstance(event, dict) or "type" not in event:
+        return None, "is not an event", None
+    number = event.get("n")
+    if type(number) is not int:
+        return None, "is not a numbered event", None
+    if number != expected:
+        return None, f"is not event number {expected}", number
+    return event, "", number
+
+
+def parse_log(raw: bytes, path: str | os.PathLike[str]) -> LogContents:
+    """The events of a log's bytes; damaged lines skipped when the numbering carries on."""
     newline = raw.find(b"\n")
     if newline < 0:
         raise RunLogError(f"{path}: not a rolecast run log (no complete header line)")
     try:
-        header = json.loads(raw[:newline])
-    except ValueError as error:
+        header = load_json(raw[:newline])
+    except JSONError as error:
         raise RunLogError(f"{path}: not a rolecast run log (header: {error})") from None
     if not isinstance(header, dict) or header.get("format") != LOG_FORMAT:
         raise RunLogError(f"{path}: not a rolecast run log (no '{LOG_FORMAT}' header)")
-    if header.get("version") != LOG_VERSION:
+    version = header.get("version")
+    if type(version) is not int or version != LOG_VERSION:
         raise RunLogError(
-            f"{path}: run log version {header.get('version')!r}; this rolecast reads {LOG_VERSION}"
+            f"{path}: run log version {version!r}; this rolecast reads {LOG_VERSION}"
         )
     events: list[Event] = []
-    offset = newline + 1
-    damage: str | None = None
+    offset = valid = newline + 1
+    line_no = 1
+    pending: list[str] = []  # damaged lines since the last event
+    skipped: list[str] = []
+    gap: str | None = None
+    torn: str | None = None
     while offset < len(raw):
+        line_no += 1
         end = raw.find(b"\n", offset)
-        line_no = len(events) + 2
         if end < 0:
-            damage = f"line {line_no} is incomplete (the run was killed while writing it)"
+            torn = f"line {line_no} is incomplete (the run was killed while writing it)"
             break
-        try:
-            event = json.loads(raw[offset:end])
-        except ValueError:
-            damage = f"line {line_no} is not valid JSON"
-            break
-        if not isinstance(event, dict) or event.get("n") != len(events) or "type" not in event:
-            damage = f"line {line_no} is not event number {len(events)}"
-            break
-        events.append(event)
+        event, why, number = _event_or_why(raw[offset:end], len(events))
+        if event is not None:
+            skipped.extend(pending)
+            pending = []
+            events.append(event)
+            valid = end + 1
+        else:
+            pending.append(f"line {line_no} {why}")
+            if number is not None and number > len(events) and gap is None:
+                first = int(pending[0].split()[1])
+                where = "" if first == line_no else f" (line {first} is damaged)"
+                gap = (f"line {line_no} holds event number {number} where event number "
+                       f"{len(events)} belongs{where}: an event is missing")
         offset = end + 1
-    return LogContents(header, events, offset, damage, len(raw) - offset if damage else 0)
+    damage = None
+    if pending or torn:
+        damage = "; ".join([*pending, *([torn] if torn else [])])
+    return LogContents(header, events, valid, damage, len(raw) - valid if damage else 0,
+                       skipped, gap)
+
+
+def read_log(path: str | os.PathLike[str]) -> LogContents:
+    """Read and parse a log (a regular file of at most LOG_LIMIT bytes)."""
+    try:
+        raw = read_bytes(path, limit=LOG_LIMIT, what="a run log")
+    except ReadError as error:
+        raise RunLogError(f"{path}: cannot read the run log: {error.reason}") from None
+    return parse_log(raw, path)
 
 
 def check_log(path: str | os.PathLike[str], digest: str) -> LogContents:
@@ -116,13 +227,24 @@ def check_log(path: str | os.PathLike[str], digest: str) -> LogContents:
     target = Path(path)
     if not target.is_file():
         raise RunLogError(f"{target}: no run log to resume (run without --resume to start)")
-    contents = read_log(target)
+    return _checked(read_log(target), target, digest)
+
+
+def _checked(contents: LogContents, target: Path, digest: str) -> LogContents:
     found = contents.header.get("plan_sha256")
     if found != digest:
         raise LogMismatch(
             f"{target} belongs to another plan (its plan hash is {str(found)[:12]}…, "
             f"this plan's is {digest[:12]}…); nothing was changed. Pass --log to use "
             "another file, or remove this one to start again"
+        )
+    if contents.gap is not None:
+        keep = contents.header_lines_before_gap()
+        raise RunLogError(
+            f"{target}: {contents.gap}; the events after it cannot be replayed without it, so "
+            f"nothing was changed. Restore the damaged line from a copy, or keep the "
+            f"{len(contents.events)} events before it (and lose the rest) with: head -n {keep} "
+            f"{target} > {target}.kept && mv {target}.kept {target}"
         )
     return contents
 
@@ -136,29 +258,37 @@ class RunLog:
 
     @classmethod
     def create(cls, path: str | os.PathLike[str], header: Mapping[str, Any]) -> RunLog:
-        """A new log; refuses (LogExists) when the file is there, whatever it holds."""
+        """A new log, locked; refuses (LogExists) when a file is there, unless it is an empty
+        log (0 bytes: a run killed before its first line), which is taken over."""
         target = Path(path)
+        handle: IO[bytes]
         try:
             handle = open(target, "xb")
         except FileExistsError:
-            raise LogExists(
-                f"{target} exists: pass --resume to continue that run, "
-                "or remove the file to start again"
-            ) from None
+            if log_in_the_way(target):
+                raise LogExists(_exists_message(target)) from None
+            handle = _open_regular(target)
+        _lock(handle, target)
+        if os.fstat(handle.fileno()).st_size:  # filled by another run before our lock
+            handle.close()
+            raise LogExists(_exists_message(target))
         log = cls(target, handle)
         log._write(_encode({"format": LOG_FORMAT, "version": LOG_VERSION, **header}))
         _fsync_dir(target.parent)
         return log
 
     @classmethod
-    def reopen(cls, path: str | os.PathLike[str], contents: LogContents) -> RunLog:
-        """The log of a killed run, cut back to its valid prefix, open for appending.
+    def reopen(cls, path: str | os.PathLike[str], contents: LogContents,
+               handle: IO[bytes] | None = None) -> RunLog:
+        """The log of a killed run, cut back to its last event, open for appending.
 
-        Call it only once `check_log` has accepted the file and the prefix has replayed: until
-        then the file is left exactly as it was found.
+        Call it only once the file has been accepted and its events have replayed: until then
+        the file is left exactly as it was found. `handle`: the log, already open and locked.
         """
         target = Path(path)
-        handle = open(target, "r+b")
+        if handle is None:
+            handle = _open_regular(target)
+            _lock(handle, target)
         if contents.damage is not None:
             handle.truncate(contents.valid_bytes)
             os.fsync(handle.fileno())
@@ -220,18 +350,48 @@ def open_run(
     digest = plan_hash(data)
     view = view_from_dict(data, name or Path(plan_path).name)
     target = Path(log_path)
-    if not resume:
-        log = RunLog.create(target, {"plan_sha256": digest, "plan": plan_path,
-                                     "seed": 0 if seed is None else seed, "sim": sim.to_dict()})
+    header = {"plan_sha256": digest, "plan": plan_path, "seed": 0 if seed is None else seed,
+              "sim": sim.to_dict()}
+    if not resume or (target.is_file() and not log_in_the_way(target)):
+        log = RunLog.create(target, header)
+        notes = [f"{target} was empty (a run killed before its first line): started a new run "
+                 "in it"] if resume else []
         session = Session(view, sim=sim, seed=0 if seed is None else seed, replan=replan, log=log)
-        return RunStart(session, log, [])
-    contents = check_log(target, digest)
+        return RunStart(session, log, notes)
+    handle = _open_regular(target)
+    _lock(handle, target)  # before reading: nothing may write between the read and the resume
+    try:
+        try:
+            raw = read_bytes(target, limit=LOG_LIMIT, what="a run log")
+        except ReadError as error:
+            raise RunLogError(f"{target}: cannot read the run log: {error.reason}") from None
+        contents = _checked(parse_log(raw, target), target, digest)
+        session, notes = _replayed(view, contents, target, sim, seed, replan)
+    except BaseException:
+        handle.close()
+        raise
+    log = RunLog.reopen(target, contents, handle)
+    session.log = log
+    notes.append(f"resumed from {target}: {len(contents.events)} events replayed, "
+                 f"simulated time {session.clock:.1f} s")
+    return RunStart(session, log, notes)
+
+
+def _replayed(view: Any, contents: LogContents, target: Path, sim: WorkerSim,
+              seed: int | None, replan: Replan | None) -> tuple[Session, list[str]]:
+    """A Session with the log's events applied, and what the user should be told."""
     header = contents.header
-    logged_seed = int(header.get("seed", 0))
+    logged_seed = header.get("seed", 0)
+    if type(logged_seed) is not int:
+        raise RunLogError(f"{target}: the log's seed {logged_seed!r} is not a whole number")
     notes: list[str] = []
     if seed is not None and seed != logged_seed:
         notes.append(f"resuming with the log's seed {logged_seed} (not {seed})")
-    logged_sim = WorkerSim.from_dict(header.get("sim", {}))
+    try:
+        logged_sim = WorkerSim.from_dict(header.get("sim", {}))
+    except (KeyError, TypeError, ValueError) as error:
+        raise RunLogError(f"{target}: the log's worker simulation is not readable ({error})"
+                          ) from None
     if logged_sim != sim:
         how = "simulated worker" if logged_sim.enabled else "manual acknowledgements"
         notes.append(f"resuming with the log's {how} and its settings")
@@ -241,11 +401,9 @@ def open_run(
     except (ReplayError, KeyError, TypeError, ValueError) as error:
         raise RunLogError(f"{target}: the log does not fit the plan ({error}); nothing was "
                           "changed") from None
+    for skipped in contents.skipped:
+        notes.append(f"{target}: warning: {skipped}; skipped it and kept the events after it")
     if contents.damage is not None:
         notes.append(f"{target}: {contents.damage}; kept the {len(contents.events)} events "
                      f"before it and dropped {contents.dropped_bytes} bytes")
-    log = RunLog.reopen(target, contents)
-    session.log = log
-    notes.append(f"resumed from {target}: {len(contents.events)} events replayed, "
-                 f"simulated time {session.clock:.1f} s")
-    return RunStart(session, log, notes)
+    return session, notes

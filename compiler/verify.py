@@ -4,9 +4,19 @@ It reads nothing but the plan (the plan carries its AND/OR graph, stages and cos
 plan.py), so it also checks plans written by another tool or edited by hand. It shares no code
 with the solver on purpose: a bug in the model cannot hide behind the same bug here.
 
-Pinned tasks (done or running when the plan was made) are history: their own durations, and the
-order and overlap among pinned tasks, are not the plan's decisions and are not checked; every
-constraint between a pinned task and one the plan placed is.
+Pinned tasks (done or running when the plan was made) are history: their own durations and the
+order among pinned tasks are not the plan's decisions and are not checked; every constraint
+between a pinned task and one the plan placed is, and history itself must be possible: an agent
+did one thing at a time, and every pinned task started before any task the plan placed.
+
+Before any constraint, every number is checked to be one (finite, and not negative where a
+negative one means nothing: a time, a cost, a duration), every name to be given once, each
+cost's total to be its weighted terms, and the graph to be one (no cycle, nodes and hyperarcs
+that agree); `rolecast run` runs only a plan that passes all of this.
+
+What a plan-only check cannot know is what only the spec knows: whether a cost is the one the
+spec and the models give (another agent's cost lowered, a pose's D raised) or whether the plan's
+graph is the spec's. `compiler.verify_costs` recomputes them from the spec (`verify --spec`).
 """
 
 from __future__ import annotations
@@ -23,9 +33,10 @@ TIME_EPS = 1e-6
 @dataclass(frozen=True)
 class Violation:
     kind: str
-    """structure, goal, alternative, unneeded, unassigned, unchosen-scheduled, unknown-agent,
-    infinite-cost, duration, overlap, stage-order, child-order, together-start, together-agents,
-    hyperarc-cost, objective-cost, objective-makespan, makespan"""
+    """structure, number, cost-terms, solver, goal, alternative, unneeded, unassigned,
+    unchosen-scheduled, unknown-agent, infinite-cost, duration, overlap, pinned, stage-order,
+    child-order, together-start, together-agents, hyperarc-cost, objective-cost,
+    objective-makespan, makespan"""
     message: str
     subjects: tuple[str, ...] = ()
 
@@ -42,8 +53,15 @@ def verify_plan(plan: Plan) -> list[Violation]:
     found: list[Violation] = []
     tasks = {t.name: t for t in plan.tasks}
     agents = {a.name for a in plan.agents}
+    found.extend(_duplicates(plan))
     found.extend(_structure(plan, tasks))
+    found.extend(_graph(plan))
     if any(v.kind == "structure" for v in found):
+        return found
+    found.extend(_numbers(plan))
+    found.extend(_cost_terms(plan))
+    found.extend(_solver(plan))
+    if any(v.kind == "number" for v in found):
         return found
     found.extend(_choices(plan))
     chosen_tasks = [tasks[t] for h in plan.hyperarcs if h.chosen for t in h.tasks]
@@ -52,6 +70,7 @@ def verify_plan(plan: Plan) -> list[Violation]:
              if t.agent in agents and t.start is not None and t.end is not None]
     found.extend(_durations(timed))
     found.extend(_overlaps(timed))
+    found.extend(_history(timed))
     found.extend(_precedence(plan, tasks))
     found.extend(_together(plan, tasks))
     found.extend(_objective(plan, tasks, chosen_tasks))
@@ -148,10 +167,12 @@ def _durations(timed: list[PlanTask]) -> list[Violation]:
     out: list[Violation] = []
     for task in timed:
         assert task.start is not None and task.end is not None and task.agent is not None
+        if task.end < task.start - TIME_EPS:
+            what = "pinned task" if task.pinned else "task"
+            out.append(Violation("duration", f"{what} '{task.name}' ends at {task.end:g} s, "
+                                 f"before it starts at {task.start:g} s", (task.name,)))
+            continue
         if task.pinned:
-            if task.end < task.start - TIME_EPS:
-                out.append(Violation("duration", f"pinned task '{task.name}' ends before it "
-                                     "starts", (task.name,)))
             continue
         entry = task.costs.get(task.agent)
         if entry is None:
@@ -176,12 +197,31 @@ def _overlaps(timed: list[PlanTask]) -> list[Violation]:
             if task.end - task.start <= TIME_EPS:
                 continue
             if (latest is not None and latest.end is not None
-                    and task.start < latest.end - TIME_EPS
-                    and not (latest.pinned and task.pinned)):
+                    and task.start < latest.end - TIME_EPS):
                 out.append(Violation("overlap", f"'{agent}' does '{latest.name}' and "
                                      f"'{task.name}' at once", (latest.name, task.name)))
             if latest is None or (latest.end or 0.0) < task.end:
                 latest = task
+    return out
+
+
+def _history(timed: list[PlanTask]) -> list[Violation]:
+    """Pinned work is what had happened when the plan was made: it all started before any task
+    the plan placed (the solver starts nothing before the clock), so pinning a task in the
+    middle of a schedule cannot free its duration."""
+    pinned = [t for t in timed if t.pinned]
+    placed = [t for t in timed if not t.pinned]
+    if not pinned or not placed:
+        return []
+    first = min(placed, key=lambda t: (t.start or 0.0, t.name))
+    out: list[Violation] = []
+    for task in pinned:
+        assert task.start is not None and first.start is not None
+        if task.start > first.start + TIME_EPS:
+            out.append(Violation("pinned", f"pinned task '{task.name}' starts at "
+                                 f"{task.start:g} s, after '{first.name}', which the plan "
+                                 f"placed, starts at {first.start:g} s: pinned work is history "
+                                 "and comes first", (task.name, first.name)))
     return out
 
 
@@ -266,4 +306,225 @@ def _objective(plan: Plan, tasks: dict[str, PlanTask],
         out.append(Violation("makespan", f"the plan says its makespan is "
                              f"{plan.objective.makespan:g} s, its last task ends at "
                              f"{max(ends):g} s"))
+    return out
+
+
+# -- what must hold before any constraint is worth checking -------------------------------------
+
+
+MAX_SEED = 2**31 - 1
+"""CP-SAT's seed is 32 bits; a replan of the plan (rolecast run) passes the plan's seed on."""
+MAX_WORKERS = 256
+"""Threads a replan asks CP-SAT for; more is a typo or an attack, not a machine."""
+COST_EPS = 1e-6
+"""Relative tolerance of a total against its weighted terms (they are rounded floats)."""
+
+
+def _duplicates(plan: Plan) -> list[Violation]:
+    """Every name once: a second entry would be silently dropped by a dict, or run twice."""
+    out: list[Violation] = []
+    lists: list[tuple[str, list[str]]] = [
+        ("task", [t.name for t in plan.tasks]),
+        ("hyperarc", [h.name for h in plan.hyperarcs]),
+        ("agent", [a.name for a in plan.agents]),
+        ("node", [n.name for n in plan.nodes]),
+    ]
+    for what, names in lists:
+        seen: set[str] = set()
+        for name in names:
+            if name in seen:
+                out.append(Violation("structure", f"{what} '{name}' is listed twice", (name,)))
+            seen.add(name)
+    for arc in plan.hyperarcs:
+        if len(set(arc.tasks)) < len(arc.tasks):
+            out.append(Violation("structure", f"'{arc.name}' lists a task twice", (arc.name,)))
+    return out
+
+
+def _graph(plan: Plan) -> list[Violation]:
+    """The nodes and hyperarcs describe one AND/OR graph, without a cycle."""
+    out: list[Violation] = []
+    arcs = {h.name: h for h in plan.hyperarcs}
+    agents = {a.name for a in plan.agents}
+    nodes = {n.name: n for n in plan.nodes}
+    if plan.nodes and plan.goal not in nodes:
+        out.append(Violation("structure", f"the goal '{plan.goal}' is not a node"))
+    for node in plan.nodes:
+        for name in node.hyperarcs:
+            arc = arcs.get(name)
+            if arc is None:
+                out.append(Violation("structure", f"node '{node.name}' lists an unknown "
+                                     f"hyperarc '{name}'", (node.name,)))
+            elif arc.makes != node.name:
+                out.append(Violation("structure", f"node '{node.name}' lists '{name}', which "
+                                     f"makes '{arc.makes}'", (node.name, name)))
+    if plan.nodes:
+        for arc in plan.hyperarcs:
+            maker = nodes.get(arc.makes)
+            if maker is None or arc.name not in maker.hyperarcs:
+                out.append(Violation("structure", f"'{arc.name}' makes '{arc.makes}', whose "
+                                     "node does not list it", (arc.name,)))
+    for task in plan.tasks:
+        for agent in task.costs:
+            if agent not in agents:
+                out.append(Violation("structure", f"task '{task.name}' has a cost for an "
+                                     f"unknown agent '{agent}'", (task.name,)))
+        for agent in sorted(agents - set(task.costs)):
+            out.append(Violation("structure", f"task '{task.name}' has no cost for agent "
+                                 f"'{agent}'", (task.name,)))
+    cycle = _cycle(plan)
+    if cycle:
+        out.append(Violation("structure", "the hyperarcs make a cycle: " + " -> ".join(cycle),
+                             tuple(cycle)))
+    return out
+
+
+def _cycle(plan: Plan) -> list[str]:
+    """A node that is needed, through the hyperarcs, to make itself (empty when none is)."""
+    children: dict[str, list[str]] = {}
+    for arc in plan.hyperarcs:
+        children.setdefault(arc.makes, []).extend(arc.from_)
+    state: dict[str, int] = {}
+    for root in sorted(children):
+        if state.get(root):
+            continue
+        path: list[str] = []
+        stack: list[tuple[str, int]] = [(root, 0)]
+        while stack:
+            node, index = stack.pop()
+            if index == 0:
+                if state.get(node) == 1:
+                    return path[path.index(node):] + [node]
+                if state.get(node) == 2:
+                    continue
+                state[node] = 1
+                path.append(node)
+            below = children.get(node, [])
+            if index < len(below):
+                stack.append((node, index + 1))
+                stack.append((below[index], 0))
+            else:
+                state[node] = 2
+                path.pop()
+    return []
+
+
+def _bad(value: float | None, *, low: float | None = 0.0, high: float | None = None) -> str:
+    """Why a number is not one the plan can hold ('' when it is fine)."""
+    if value is None:
+        return ""
+    if not math.isfinite(value):
+        return "not a finite number"
+    if low is not None and value < low:
+        return f"less than {low:g}"
+    if high is not None and value > high:
+        return f"more than {high:g}"
+    return ""
+
+
+def _numbers(plan: Plan) -> list[Violation]:
+    """Every number a time, cost, count or share can be: finite, and not below its floor."""
+    out: list[Violation] = []
+
+    def check(subject: str, field: str, value: float | None, subjects: tuple[str, ...] = (),
+              low: float | None = 0.0, high: float | None = None) -> None:
+        why = _bad(value, low=low, high=high)
+        if why:
+            out.append(Violation("number", f"{subject}: {field} is {value!r}, {why}", subjects))
+
+    for task in plan.tasks:
+        where, names = f"task '{task.name}'", (task.name,)
+        check(where, "start", task.start, names)
+        check(where, "end", task.end, names)
+        for agent, entry in task.costs.items():
+            at = f"{where}, cost for '{agent}'"
+            for field in ("total", "complexity", "dexterity", "effort", "duration"):
+                check(at, field, getattr(entry, field), names)
+            check(at, "V", entry.V, names, high=1.0)
+            for k, step in enumerate(entry.steps, 1):
+                on = f"{at}, step {k} ({step.skill})"
+                for field in ("duration", "load", "force"):
+                    check(on, field, getattr(step, field), names)
+                check(on, "V", step.V, names, high=1.0)
+                for joint, tau in step.tau.items():
+                    check(on, f"tau[{joint}]", tau, names, low=None)
+                if step.reach is not None:
+                    check(on, "reach D", step.reach.D, names, high=1.0)
+                    check(on, "reach N", step.reach.N, names, low=1)
+                    check(on, "reach R", step.reach.R, names, high=step.reach.N)
+                    for joint, q in step.reach.q.items():
+                        check(on, f"q[{joint}]", q, names, low=None)
+    for arc in plan.hyperarcs:
+        check(f"hyperarc '{arc.name}'", "cost", arc.cost, (arc.name,))
+        check(f"hyperarc '{arc.name}'", "subtree_cost", arc.subtree_cost, (arc.name,))
+    for member in plan.agents:
+        where, names = f"agent '{member.name}'", (member.name,)
+        for value in member.capacity:
+            check(where, "capacity", value, names, low=None)
+            if math.isfinite(value) and value <= 0:
+                out.append(Violation("number", f"{where}: capacity is {value!r}, not more "
+                                     "than zero", names))
+        check(where, "recovery", member.recovery, names)
+        for value in member.threshold:
+            check(where, "threshold", value, names,
+                  high=1.0 if member.threshold_unit == "%" else None)
+        for field in ("complexity", "dexterity", "effort"):
+            check(where, f"weights.{field}", getattr(member.weights, field), names)
+    check("the objective", "cost", plan.objective.cost)
+    check("the objective", "makespan", plan.objective.makespan)
+    return out
+
+
+def _cost_terms(plan: Plan) -> list[Violation]:
+    """A total is its weighted terms (plan.md: `complexity + dexterity + effort`); an infinite
+    one (null) says why, and a finite one has every term."""
+    out: list[Violation] = []
+    for task in plan.tasks:
+        for agent, entry in task.costs.items():
+            at, names = f"task '{task.name}', cost for '{agent}'", (task.name,)
+            terms = (entry.complexity, entry.dexterity, entry.effort)
+            if entry.total is None:
+                if not entry.reason:
+                    out.append(Violation("cost-terms", f"{at}: infinite (null) without a "
+                                         "reason", names))
+                continue
+            if any(t is None for t in terms):
+                out.append(Violation("cost-terms", f"{at}: a total of {entry.total:g} with an "
+                                     "infinite (null) term", names))
+                continue
+            own = math.fsum(t for t in terms if t is not None)
+            if not math.isfinite(own) or abs(own - entry.total) > COST_EPS * max(1.0, abs(own)):
+                out.append(Violation("cost-terms", f"{at}: the total {entry.total:.6g} is not "
+                                     f"its weighted terms (complexity + dexterity + effort = "
+                                     f"{own:.6g})", names))
+    return out
+
+
+def _solver(plan: Plan) -> list[Violation]:
+    """The numbers a replan passes on to CP-SAT, and the rest of the solver's record."""
+    out: list[Violation] = []
+    solver = plan.solver
+    if not 0 <= solver.seed <= MAX_SEED:
+        out.append(Violation("number", f"the solver's seed {solver.seed} is not 0 to "
+                             f"{MAX_SEED} (CP-SAT takes 32 bits)"))
+    if not 1 <= solver.workers <= MAX_WORKERS:
+        out.append(Violation("number", f"the solver's workers {solver.workers} is not 1 to "
+                             f"{MAX_WORKERS}"))
+    if solver.iterations < 0:
+        out.append(Violation("number", f"the solver's iterations {solver.iterations} is "
+                             "negative"))
+    for field in ("wall_s", "bound", "gap"):
+        why = _bad(getattr(solver, field), low=None if field == "bound" else 0.0)
+        if why:
+            out.append(Violation("number", f"the solver's {field} is {why}"))
+    for field in ("time_resolution", "cost_resolution"):
+        value = getattr(solver, field)
+        if not (math.isfinite(value) and value > 0):
+            out.append(Violation("number", f"the solver's {field} {value!r} is not more than "
+                                 "zero"))
+    for level in solver.levels:
+        for field in ("value", "bound", "gap"):
+            why = _bad(getattr(level, field), low=None)
+            if why:
+                out.append(Violation("number", f"the solver's {level.name} {field} is {why}"))
     return out

@@ -1,5 +1,5 @@
 # Mounting a servo motor on a gearbox: two Panda cobots and one worker.
-# The 6.2 kg motor has to be held against the gearbox flange for the 90 s it takes to torque
+# The 6 kg motor has to be held against the gearbox flange for the 90 s it takes to torque
 # its four bolts. That is too long for a person holding it out at the flange, and more than one
 # Panda can carry (3 kg payload), so the plan can have both cobots share it (`load` on each
 # hold) or have one agent take the whole weight; a heavy, long hold is what the effort term
@@ -35,7 +35,7 @@ pose bracket = (0.48, 0.60, 0.10)   # torque support on the gearbox's side
 
 part GB "gearbox, clamped on the bench" { mass 9.5 kg }
 part CP "shaft coupling"                { mass 350 g }
-part MT "servo motor, 1.5 kW"           { mass 6.2 kg }
+part MT "servo motor, 1.5 kW"           { mass 6.0 kg }
 part BR "torque support bracket"        { mass 800 g }
 
 agent cobot_a  : panda  { base (0, 0, 0) }
@@ -57,8 +57,8 @@ assembly drive {
   join input, MT -> motor_on {
     task align_mt: align MT with GB at flange for 20 s
     together {
-      task hold_mt_a: hold MT at grip_l for 90 s load 3.1 kg
-      task hold_mt_b: hold MT at grip_r for 90 s load 3.1 kg
+      task hold_mt_a: hold MT at grip_l for 90 s load 3.0 kg
+      task hold_mt_b: hold MT at grip_r for 90 s load 3.0 kg
       task bolt_mt:   tool "torque wrench" at flange for 90 s
     }
   }

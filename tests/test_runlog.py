@@ -99,11 +99,21 @@ def test_a_corrupt_last_line_is_reported_and_dropped(reference: bytes, tmp_path:
     assert path.read_bytes() == reference
 
 
-def test_an_out_of_sequence_line_ends_the_valid_prefix(reference: bytes, tmp_path: Path) -> None:
+def test_a_missing_event_refuses_the_resume_untouched_and_says_how_to_repair(
+    reference: bytes, tmp_path: Path
+) -> None:
+    """Event 3 lost, event 4 kept: replaying 4 without 3 is impossible, dropping 4 loses it."""
     lines = reference.splitlines(keepends=True)
     path = tmp_path / "seq.plan.log"
-    path.write_bytes(b"".join(lines[:4]) + lines[5])
-    assert "not event number 3" in (read_log(path).damage or "")
+    original = b"".join(lines[:4]) + lines[5]
+    path.write_bytes(original)
+    assert "is not event number 3" in (read_log(path).damage or "")
+    with pytest.raises(RunLogError, match="an event is missing") as info:
+        run(path, resume=True)
+    assert path.read_bytes() == original
+    command = str(info.value).split("with: ")[1]
+    assert command.startswith("head -n 4 ")
+    path.write_bytes(b"".join(original.splitlines(keepends=True)[:4]))  # the repair it names
     run(path, resume=True)
     assert path.read_bytes() == reference
 

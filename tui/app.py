@@ -24,7 +24,14 @@ from textual.widgets import Footer, TabbedContent, TabPane
 
 from compiler.execute import ActionError, Event, Session, Status, WorkerSim
 from compiler.plan_view import PlanDataError, SolverReplan, read_plan_data
-from compiler.runlog import LogExists, RunLogError, RunStart, default_log_path, open_run
+from compiler.runlog import (
+    LogExists,
+    RunLogError,
+    RunStart,
+    default_log_path,
+    log_in_the_way,
+    open_run,
+)
 from tui.screens import CompileScreen, WhatIfScreen
 from tui.widgets import (
     AgentsPanel,
@@ -442,7 +449,7 @@ def run_command(target: str, *, speed: float = 1.0, manual: bool = False, log: s
     log_path = Path(log) if log else default_log_path(plan_path)
     sim = WorkerSim(enabled=not manual)
     try:
-        if not resume and log_path.exists():
+        if not resume and log_in_the_way(log_path):
             raise LogExists(f"{log_path} exists: pass --resume to continue that run, "
                             "or remove the file to start again")
         if is_spec and not (resume and plan_path.is_file()):

@@ -1,0 +1,140 @@
+"""`rolecast verify PLAN --spec SPEC`: what only the spec knows, recomputed and compared.
+
+`compiler.verify` checks a plan against itself: every constraint holds and every number adds up.
+It cannot tell whether the costs are the ones the spec gives: an edited plan that lowers another
+agent's cost, raises a pose's D or drops a skill from an agent is still self-consistent. Here the
+spec goes through the cost stage again (the reachability cache makes that cheap) and every
+(task, agent) entry of the plan is compared with the one the spec gives, within a tolerance, as
+are the team and the AND/OR graph. With accumulated fatigue a cost depends on the schedule, so
+the spec's costs are carried along the plan's own timeline before they are compared.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
+
+from compiler.cost_table import AgentTaskCost, CostTable
+from compiler.plan import Plan
+from compiler.verify import Violation
+
+if TYPE_CHECKING:
+    from compiler.pipeline import Analysis
+
+RELATIVE = 1e-6
+"""Relative tolerance of a recomputed number (the plan's JSON keeps floats to 17 digits; the
+cost stage is deterministic, so anything past rounding is a real difference)."""
+ABSOLUTE = 1e-9
+
+
+@dataclass
+class SpecCheck:
+    """What the spec says about a plan: differences (violations) and facts worth a note."""
+
+    violations: list[Violation] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)
+
+
+def _differs(a: float | None, b: float | None) -> bool:
+    if a is None or b is None:
+        return (a is None) != (b is None)
+    if not (math.isfinite(a) and math.isfinite(b)):
+        return True
+    return abs(a - b) > max(ABSOLUTE, RELATIVE * max(abs(a), abs(b)))
+
+
+def _show(value: float | None) -> str:
+    return "infinite" if value is None else f"{value:.6g}"
+
+
+def compare_costs(plan: Plan, table: CostTable) -> list[Violation]:
+    """Every (task, agent) of the plan against the spec's cost table."""
+    out: list[Violation] = []
+    for task in plan.tasks:
+        spec_row: Mapping[str, AgentTaskCost] = table.costs.get(task.name, {})
+        for agent, entry in task.costs.items():
+            expected = spec_row.get(agent)
+            if expected is None:
+                continue
+            for name in ("total", "complexity", "dexterity", "effort", "duration"):
+                mine, theirs = getattr(entry, name), getattr(expected, name)
+                if _differs(mine, theirs):
+                    why = f" ({expected.reason})" if name == "total" and expected.reason else ""
+                    out.append(Violation(
+                        "spec-cost", f"task '{task.name}' for '{agent}': the plan's {name} is "
+                        f"{_show(mine)}, the spec gives {_show(theirs)}{why}", (task.name,)))
+                    break
+    return out
+
+
+def _team_and_graph(plan: Plan, analysis: Analysis) -> list[Violation]:
+    out: list[Violation] = []
+    spec, graph = analysis.spec, analysis.graph
+    mine = {a.name: a for a in plan.agents}
+    for name in sorted(set(mine) ^ set(spec.agents)):
+        where = "the plan" if name in mine else "the spec"
+        out.append(Violation("spec-team", f"agent '{name}' is only in {where}", (name,)))
+    for name in sorted(set(mine) & set(spec.agents)):
+        agent, declared = mine[name], spec.agents[name]
+        if (agent.kind, sorted(agent.skills)) != (declared.kind, sorted(declared.skills)):
+            out.append(Violation("spec-team", f"agent '{name}' is a {agent.kind} with skills "
+                                 f"{', '.join(agent.skills)} in the plan; the spec makes it a "
+                                 f"{declared.kind} with {', '.join(declared.skills)}", (name,)))
+        weights = declared.weights.model_dump()
+        if any(_differs(getattr(agent.weights, k), v) for k, v in weights.items()):
+            out.append(Violation("spec-team", f"agent '{name}' has other weights in the plan "
+                                 "than in the spec", (name,)))
+    arcs = {h.name: h for h in plan.hyperarcs}
+    for name in sorted(set(arcs) ^ set(graph.hyperarcs)):
+        where = "the plan" if name in arcs else "the spec"
+        out.append(Violation("spec-graph", f"hyperarc '{name}' is only in {where}", (name,)))
+    for name in sorted(set(arcs) & set(graph.hyperarcs)):
+        arc, built = arcs[name], graph.hyperarcs[name]
+        stages = [[list(g) for g in stage] for stage in built.stages]
+        if (arc.makes, list(arc.from_), list(arc.tasks), arc.stages) != (
+                built.makes, list(built.children), list(built.tasks), stages):
+            out.append(Violation("spec-graph", f"hyperarc '{name}' differs from the spec's "
+                                 "(what it makes, from what, or its tasks and stages)", (name,)))
+    if plan.goal != graph.goal:
+        out.append(Violation("spec-graph", f"the plan's goal is '{plan.goal}', the spec's "
+                             f"'{graph.goal}'"))
+    return out
+
+
+def _timeline(plan: Plan, table: CostTable) -> dict[str, list[tuple[str, float, float]]]:
+    """The plan's schedule, per agent, of the tasks and agents the spec also has."""
+    timed: dict[str, list[tuple[str, float, float]]] = {}
+    chosen = {h.name for h in plan.hyperarcs if h.chosen}
+    for task in plan.tasks:
+        if (task.hyperarc in chosen and task.agent is not None and task.start is not None
+                and task.end is not None and task.agent in table.costs.get(task.name, {})):
+            timed.setdefault(task.agent, []).append((task.name, task.start, task.end))
+    return timed
+
+
+def against_spec(plan: Plan, spec_path: str | os.PathLike[str], *,
+                 include: Iterable[str | os.PathLike[str]] = (), workers: int | None = None,
+                 use_cache: bool = True) -> SpecCheck:
+    """Recompute the spec's team, graph and costs and compare them with the plan's.
+
+    Raises SpecError for a spec that does not load, as `rolecast check` would.
+    """
+    from compiler.pipeline import analyse
+
+    analysis = analyse(spec_path, workers=workers, use_cache=use_cache, include=include)
+    check = SpecCheck()
+    if analysis.spec.sha256 != plan.spec.sha256:
+        check.notes.append(f"the plan was compiled from another text of the spec (sha256 "
+                           f"{plan.spec.sha256[:12]}…, the spec is now "
+                           f"{analysis.spec.sha256[:12]}…)")
+    check.violations.extend(_team_and_graph(plan, analysis))
+    table = analysis.costs
+    if analysis.spec.settings.fatigue == "accumulated":
+        table = analysis.builder.recost(table, _timeline(plan, table))
+        check.notes.append("accumulated fatigue: the spec's costs were carried along the "
+                           "plan's own timeline")
+    check.violations.extend(compare_costs(plan, table))
+    return check
