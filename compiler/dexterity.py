@@ -512,8 +512,19 @@ def reachability(problems: Iterable[ReachProblem], *, workers: int | None = None
         done += 1
         if progress is not None:
             progress(done, total)
-    return {key: _combine(kind, [answers[job.key] for job in jobs])
+    return {key: _combine(kind, [_in_joint_order(answers[job.key], job) for job in jobs])
             for key, (kind, jobs) in plan.items()}
+
+
+def _in_joint_order(answer: TcpReach, job: _Job) -> TcpReach:
+    """q with its joints in the model's order, wherever the answer came from.
+
+    The one place the order is set: a cache entry is JSON with sorted keys, a computed answer
+    follows the model, and a plan must be the same bytes warm or cold."""
+    names = _agent(job.urdf, job.kind, job.source).joint_names
+    ordered = {name: answer.q[name] for name in names if name in answer.q}
+    ordered.update((name, value) for name, value in answer.q.items() if name not in ordered)
+    return answer if list(ordered) == list(answer.q) else answer.model_copy(update={"q": ordered})
 
 
 def _combine(kind: AgentKind, answers: list[TcpReach]) -> ReachResult:

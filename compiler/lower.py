@@ -134,6 +134,12 @@ def _display(path: Path) -> str:
         return str(path)
 
 
+def _near_or_absolute(path: Path) -> str:
+    """Relative to the working directory when below it, else absolute (no `../../..`)."""
+    shown = _display(path)
+    return str(path) if shown == ".." or shown.startswith(("../", "..\\")) else shown
+
+
 def _string(token: Token) -> str:
     body = str(token)[1:-1]
     return body.replace('\\"', '"').replace("\\\\", "\\")
@@ -232,8 +238,8 @@ class _Loader:
 
     def refuse(self, name: str, found: Path, span: Span) -> None:
         """An import outside the allowed folders: said without reading a byte of the file."""
-        where = _display(real_path(found))
-        folders = ", ".join(_display(root) for root in self.roots)
+        where = _near_or_absolute(real_path(found))
+        folders = ", ".join(_near_or_absolute(root) for root in self.roots)
         self.errors.error(
             span,
             f"cannot import '{name}': {where} is outside the folders this spec may import from",

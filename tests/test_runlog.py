@@ -180,3 +180,104 @@ def test_every_event_is_on_disk_before_it_is_applied(tmp_path: Path) -> None:
         start.session.step()
     assert seen == list(range(1, 11))
     start.log.close()
+
+
+# -- one writer per log, damaged lines, empty logs ------------------------------------------------
+
+
+def test_a_second_writer_is_refused_while_a_run_holds_the_log(tmp_path: Path) -> None:
+    """Before: a second `rolecast run --resume` on a live log interleaved torn records."""
+    from compiler.runlog import LogInUse
+
+    path = tmp_path / "live.plan.log"
+    first = open_run(DATA, plan_path="p", log_path=path, resume=False, sim=SIM, seed=1,
+                     replan=REPLAN)
+    for _ in range(5):
+        first.session.step()
+    held = path.read_bytes()
+    with pytest.raises(LogInUse, match="in use by another run"):
+        open_run(DATA, plan_path="p", log_path=path, resume=True, sim=SIM, seed=1,
+                 replan=REPLAN)
+    assert path.read_bytes() == held
+    first.session.step()
+    first.log.close()
+    second = open_run(DATA, plan_path="p", log_path=path, resume=True, sim=SIM, seed=1,
+                      replan=REPLAN)  # the lock went with the first run
+    second.log.close()
+
+
+def test_the_command_refuses_a_second_run_on_a_locked_log_in_one_line(
+    reference: bytes, tmp_path: Path
+) -> None:
+    import fcntl
+    import subprocess
+    import sys
+
+    plan = tmp_path / "frame.plan.json"
+    plan.write_text(json.dumps(DATA))
+    log = tmp_path / "frame.plan.log"
+    lines = reference.splitlines(keepends=True)
+    log.write_bytes(lines[0].replace(b'"plan":"frame.plan.json"', f'"plan":"{plan}"'.encode())
+                    + b"".join(lines[1:6]))
+    with open(log, "rb") as held:
+        fcntl.flock(held.fileno(), fcntl.LOCK_EX)  # as a running `rolecast run` holds it
+        result = subprocess.run([sys.executable, "-m", "compiler.cli", "run", str(plan),
+                                 "--log", str(log), "--resume"], capture_output=True,
+                                text=True, timeout=120, cwd=tmp_path)
+    assert result.returncode == 1
+    assert result.stderr.strip().count("\n") == 0, result.stderr
+    assert "is in use by another run" in result.stderr
+
+
+def _manual_run(log: Path, acks: int | None = None) -> None:
+    """A --manual run: every gesture a person's acknowledgement, `acks` of them (all: None)."""
+    start = open_run(DATA, plan_path="p", log_path=log, resume=log.exists(),
+                     sim=WorkerSim(enabled=False), seed=3, replan=REPLAN)
+    done = 0
+    for _ in range(200):
+        start.session.run_to_end()
+        if start.session.finished or (acks is not None and done == acks):
+            break
+        start.session.acknowledge()
+        done += 1
+    start.log.close()
+
+
+def test_a_damaged_line_between_events_is_skipped_and_the_later_acks_are_kept(
+    tmp_path: Path
+) -> None:
+    """Before: a corrupt line in the middle dropped every later event, a person's acks too."""
+    whole = tmp_path / "whole.plan.log"
+    _manual_run(whole)
+    lines = whole.read_bytes().splitlines(keepends=True)
+    acks = [k for k, line in enumerate(lines) if b'"type":"ack"' in line]
+    assert len(acks) >= 3
+    cut = tmp_path / "cut.plan.log"
+    _manual_run(cut, acks=2)  # a run stopped after two acknowledgements
+    kept = cut.read_bytes().splitlines(keepends=True)
+    damaged = kept[:3] + [b'{"n": 2, "t": 3.0, "ty\x00pe"\n'] + kept[3:]
+    cut.write_bytes(b"".join(damaged))
+    contents = read_log(cut)
+    assert contents.skipped == ["line 4 is not valid JSON"]
+    assert len(contents.events) == len(kept) - 1, "every event after the bad line is kept"
+    start = open_run(DATA, plan_path="p", log_path=cut, resume=True,
+                     sim=WorkerSim(enabled=False), seed=3, replan=REPLAN)
+    assert any("warning: line 4 is not valid JSON; skipped it" in n for n in start.notes)
+    assert [e for e in start.session.events if e["type"] == "ack"] == [
+        e for e in contents.events if e["type"] == "ack"]
+    start.log.close()
+
+
+def test_an_empty_log_is_taken_over_without_deleting_it(tmp_path: Path) -> None:
+    """A run killed before its first line leaves 0 bytes: that is no run, so a new one starts
+    there (fresh or with --resume) instead of asking the user to delete the file."""
+    for resume in (False, True):
+        path = tmp_path / f"empty{resume}.plan.log"
+        path.write_bytes(b"")
+        notes = run(path, resume=resume)
+        assert read_log(path).events and path.read_bytes().startswith(b'{"format"')
+        assert not resume or any("was empty" in n for n in notes)
+    busy = tmp_path / "busy.plan.log"
+    busy.write_bytes(b"x")
+    with pytest.raises(LogExists):
+        run(busy)
