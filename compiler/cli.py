@@ -90,11 +90,17 @@ def cmd_graph(args: argparse.Namespace) -> int:
 def cmd_fmt(args: argparse.Namespace) -> int:
     from compiler.fmt import format_text
     from compiler.parse import _decode
+    from compiler.safe_read import SPEC_LIMIT, ReadError, read_bytes
 
     path = Path(args.spec)
     if not path.is_file():
         raise UsageError(f"no such spec file: {args.spec}")
-    text = _decode(path.read_bytes(), args.spec)
+    try:
+        data = read_bytes(path, limit=SPEC_LIMIT, what="a spec")
+    except ReadError as error:
+        print(f"rolecast: error: {error}", file=sys.stderr)
+        return EXIT_INVALID
+    text = _decode(data, args.spec)
     formatted = format_text(text, args.spec)
     if args.check:
         if formatted != text:

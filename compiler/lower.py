@@ -192,8 +192,13 @@ class _Loader:
         """Every file read, by its display name: the excerpts of diagnostics come from here."""
         self._loaded: set[Path] = set()
 
-    def load(self, path: Path, display: str, stack: tuple[Path, ...], at: Span | None) -> None:
+    def load(self, path: Path, display: str, stack: tuple[Path, ...], at: Span | None,
+             name: str = "") -> None:
+        """Read, parse and follow the imports of one file (`at`: the import naming it)."""
         resolved = real_path(path)
+        if at is not None and not any(_within(resolved, root) for root in self.roots):
+            self.refuse(name, resolved, at)  # checked on the very path that would be read
+            return
         if resolved in stack:
             assert at is not None
             cycle = stack[stack.index(resolved) :] + (resolved,)
@@ -230,15 +235,12 @@ class _Loader:
                     tried = ", ".join(_display(c) for c in candidates)
                     self.errors.error(span, f"cannot find module '{name}'", f"looked for {tried}")
                     continue
-                if not any(_within(real_path(found), root) for root in self.roots):
-                    self.refuse(name, found, span)
-                    continue
-                self.load(found, _display(found), stack + (resolved,), span)
+                self.load(found, _display(found), stack + (resolved,), span, name)
         self.modules.append(_Module(resolved, display, data, tree))
 
-    def refuse(self, name: str, found: Path, span: Span) -> None:
+    def refuse(self, name: str, resolved: Path, span: Span) -> None:
         """An import outside the allowed folders: said without reading a byte of the file."""
-        where = _near_or_absolute(real_path(found))
+        where = _near_or_absolute(resolved)
         folders = ", ".join(_near_or_absolute(root) for root in self.roots)
         self.errors.error(
             span,

@@ -90,7 +90,7 @@ def test_corpus_file(
             d.span.file,
             d.span.line,
             d.span.column,
-            f"warning: {d.message}" if d.severity == "warning" else d.message,
+            f"warning: {d.message}" if getattr(d, "severity", "error") == "warning" else d.message,
             list(d.hints),
             [(s.file, s.line, s.column, text) for s, text in d.notes],
         )

@@ -82,7 +82,8 @@ def test_the_shipped_parse_tables_are_this_grammars() -> None:
     """Edit grammar.lark, then run `python -m compiler.parse_tables` (else parsing is slower)."""
     from compiler import _parse_tables, parse_tables  # type: ignore[attr-defined]
 
-    assert _parse_tables.FINGERPRINT == parse_tables.fingerprint(parse_tables.grammar())
+    assert _parse_tables.FINGERPRINT == parse_tables.fingerprint(parse_tables.grammar()), (
+        "grammar.lark (or lark) changed: run `.venv/bin/python -m compiler.parse_tables`")
 
 
 def test_the_shipped_tables_parse_as_tables_built_here() -> None:
