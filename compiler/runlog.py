@@ -398,7 +398,8 @@ def _replayed(view: Any, contents: LogContents, target: Path, sim: WorkerSim,
     session = Session(view, sim=logged_sim, seed=logged_seed, replan=replan)
     try:
         session.replay(contents.events)
-    except (ReplayError, KeyError, TypeError, ValueError) as error:
+    except (ReplayError, KeyError, TypeError, ValueError, AttributeError, IndexError,
+            OverflowError) as error:  # any event a hand may have edited into anything
         raise RunLogError(f"{target}: the log does not fit the plan ({error}); nothing was "
                           "changed") from None
     for skipped in contents.skipped:

@@ -281,3 +281,33 @@ def test_an_empty_log_is_taken_over_without_deleting_it(tmp_path: Path) -> None:
     busy.write_bytes(b"x")
     with pytest.raises(LogExists):
         run(busy)
+
+
+NASTY_VALUES: list[Any] = [None, True, -1, 1e308, float("nan"), "", "x", [], {}, [[1]],
+                           {"a": 1}, {"t": [1]}, 2**63, "screw_lp", "operator"]
+
+
+def test_a_tampered_log_is_resumed_or_refused_never_a_crash(
+    reference: bytes, tmp_path: Path
+) -> None:
+    """Every field of the first event of each type, and of the header, set to a nasty value:
+    the resume goes on or is refused with a RunLogError, never anything else."""
+    lines = reference.splitlines(keepends=True)
+    firsts: dict[str, int] = {"header": 0}
+    for index, line in enumerate(lines[1:], 1):
+        firsts.setdefault(json.loads(line)["type"], index)
+    path = tmp_path / "tampered.plan.log"
+    for index in firsts.values():
+        record = json.loads(lines[index])
+        for key in [*record, "assignment"]:
+            for value in NASTY_VALUES:
+                changed = dict(record, **{key: value})
+                edited = list(lines)
+                edited[index] = json.dumps(changed).encode() + b"\n"
+                path.write_bytes(b"".join(edited))
+                try:
+                    start = open_run(DATA, plan_path="frame.plan.json", log_path=path,
+                                     resume=True, sim=SIM, seed=9, replan=REPLAN)
+                except RunLogError:
+                    continue
+                start.log.close()
