@@ -88,7 +88,6 @@ def test_a_part_a_person_can_lift_but_the_panda_cannot(tmp_path: Path) -> None:
 
 def test_eight_thousand_errors_make_a_bounded_report(tmp_path: Path) -> None:
     """Before: 77 s, 1.6 GB and 769 MB of output (every error printed its 64 KB line)."""
-    sys.path.insert(0, str(ROOT))
     from bench.bench_diagnostics import spec
 
     path = tmp_path / "dup.asm"

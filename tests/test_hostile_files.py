@@ -278,11 +278,13 @@ def test_a_plan_that_is_not_a_regular_file_is_refused_in_one_line(
 
 
 @pytest.mark.parametrize("kind", ["fifo", "dev-zero"])
-def test_a_run_log_that_is_not_a_regular_file_is_refused(tmp_path: Path, kind: str) -> None:
+def test_a_run_log_that_is_not_a_regular_file_is_refused(
+    tmp_path: Path, kind: str, monkeypatch: pytest.MonkeyPatch
+) -> None:
     from compiler.pipeline import compile_spec
     from compiler.plan import write_plan
 
-    os.environ.setdefault("ROLECAST_CACHE_DIR", str(tmp_path / "c"))
+    monkeypatch.setenv("ROLECAST_CACHE_DIR", str(tmp_path / "c"))
     _, _, built = compile_spec(EXAMPLE)
     plan = tmp_path / "frame.plan.json"
     write_plan(built, plan)
