@@ -26,13 +26,24 @@ def _print_spec_error(error: SpecError) -> None:
     print(render_all(error), file=sys.stderr)
 
 
-def _load(path: str) -> tuple[object, object]:
+def _print_warnings(spec: object) -> None:
+    """A spec's warnings (bidirectional controls...), rendered as its errors would be."""
+    from compiler.diagnostics import Diagnostic, render_warnings
+
+    warnings = getattr(spec, "warnings", ())
+    if warnings:
+        found = [Diagnostic(w.span, w.message, w.hints, severity="warning") for w in warnings]
+        print(render_warnings(found, {}), file=sys.stderr)
+
+
+def _load(path: str, include: Sequence[str] = ()) -> tuple[object, object]:
     from compiler.graph import build_graph
     from compiler.lower import load_spec
 
     if not Path(path).is_file():
         raise UsageError(f"no such spec file: {path}")
-    spec = load_spec(path)
+    spec = load_spec(path, include)
+    _print_warnings(spec)
     return spec, build_graph(spec)
 
 
@@ -40,7 +51,7 @@ def cmd_check(args: argparse.Namespace) -> int:
     from compiler.graph import AndOrGraph
     from compiler.spec import Spec
 
-    spec, graph = _load(args.spec)
+    spec, graph = _load(args.spec, args.include)
     assert isinstance(spec, Spec) and isinstance(graph, AndOrGraph)
     if not spec.assembly.name:
         print(f"{spec.path}: ok (a module: no assembly of its own)")
@@ -70,7 +81,7 @@ def cmd_graph(args: argparse.Namespace) -> int:
     from compiler.graph import AndOrGraph
     from compiler.graph_view import FORMATS
 
-    _, graph = _load(args.spec)
+    _, graph = _load(args.spec, args.include)
     assert isinstance(graph, AndOrGraph)
     print(FORMATS[args.format](graph, None))
     return EXIT_OK
@@ -79,11 +90,17 @@ def cmd_graph(args: argparse.Namespace) -> int:
 def cmd_fmt(args: argparse.Namespace) -> int:
     from compiler.fmt import format_text
     from compiler.parse import _decode
+    from compiler.safe_read import SPEC_LIMIT, ReadError, read_bytes
 
     path = Path(args.spec)
     if not path.is_file():
         raise UsageError(f"no such spec file: {args.spec}")
-    text = _decode(path.read_bytes(), args.spec)
+    try:
+        data = read_bytes(path, limit=SPEC_LIMIT, what="a spec")
+    except ReadError as error:
+        print(f"rolecast: error: {error}", file=sys.stderr)
+        return EXIT_INVALID
+    text = _decode(data, args.spec)
     formatted = format_text(text, args.spec)
     if args.check:
         if formatted != text:
@@ -149,9 +166,12 @@ def _analyse(args: argparse.Namespace) -> object:
     if not Path(args.spec).is_file():
         raise UsageError(f"no such spec file: {args.spec}")
     with _Progress() as progress:
-        return analyse(
-            args.spec, workers=args.workers, use_cache=not args.no_cache, progress=progress
+        analysis = analyse(
+            args.spec, workers=args.workers, use_cache=not args.no_cache, progress=progress,
+            include=args.include,
         )
+    _print_warnings(analysis.spec)
+    return analysis
 
 
 def _console() -> object:
@@ -195,7 +215,8 @@ def cmd_compile(args: argparse.Namespace) -> int:
     with _Progress() as progress:
         analysis, solution, plan = compile_spec(
             args.spec, workers=args.workers, use_cache=not args.no_cache, solver=args.solver,
-            time_limit=args.time_limit, progress=progress)
+            time_limit=args.time_limit, progress=progress, include=args.include)
+    _print_warnings(analysis.spec)
     output = Path(args.output) if args.output else default_plan_path(args.spec)
     write_plan(plan, output)
     console = _console()
@@ -227,13 +248,24 @@ def cmd_verify(args: argparse.Namespace) -> int:
         print(f"rolecast: error: {error}", file=sys.stderr)
         return EXIT_INVALID
     violations = verify_plan(plan)
+    if args.spec and not violations:
+        from compiler.verify_costs import against_spec
+
+        if not Path(args.spec).is_file():
+            raise UsageError(f"no such spec file: {args.spec}")
+        against = against_spec(plan, args.spec, include=args.include, workers=args.workers,
+                               use_cache=not args.no_cache)
+        for note in against.notes:
+            print(f"{args.plan}: note: {note}", file=sys.stderr)
+        violations = against.violations
     for violation in violations:
         print(f"{args.plan}: violation: {violation}", file=sys.stderr)
     if violations:
         print(f"{len(violations)} violation{'s' if len(violations) != 1 else ''}", file=sys.stderr)
         return EXIT_INVALID
-    print(f"{args.plan}: ok (every constraint holds; objective cost {plan.objective.cost:.4f}, "
-          f"makespan {plan.objective.makespan:.1f} s)")
+    spec_too = " and its costs are the spec's" if args.spec else ""
+    print(f"{args.plan}: ok (every constraint holds{spec_too}; objective cost "
+          f"{plan.objective.cost:.4f}, makespan {plan.objective.makespan:.1f} s)")
     return EXIT_OK
 
 
@@ -251,7 +283,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     from tui.app import run_command
 
     return int(run_command(args.target, speed=args.speed, manual=args.manual, log=args.log,
-                           resume=args.resume, seed=args.seed))
+                           resume=args.resume, seed=args.seed, include=args.include))
 
 
 def cmd_cache_clear(args: argparse.Namespace) -> int:
@@ -277,6 +309,14 @@ def _add_compute_options(parser: argparse.ArgumentParser) -> None:
         "--no-cache",
         action="store_true",
         help="compute every reachability index afresh, without the disk cache",
+    )
+
+
+def _add_include_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--include", action="append", default=[], metavar="DIR",
+        help="a folder the spec's imports may come from, besides the spec's own folder (and "
+        "below) and the shipped specs; may be given more than once",
     )
 
 
@@ -317,11 +357,13 @@ def _parser() -> argparse.ArgumentParser:
 
     check = sub.add_parser("check", help="check a spec and print a summary")
     check.add_argument("spec")
+    _add_include_option(check)
     check.set_defaults(run=cmd_check)
 
     graph = sub.add_parser("graph", help="print the AND/OR graph")
     graph.add_argument("spec")
     graph.add_argument("--format", choices=("text", "dot", "mermaid"), default="text")
+    _add_include_option(graph)
     graph.set_defaults(run=cmd_graph)
 
     fmt = sub.add_parser("fmt", help="print the spec in its canonical layout")
@@ -342,6 +384,7 @@ def _parser() -> argparse.ArgumentParser:
     costs = sub.add_parser("costs", help="print the cost of every task for every agent")
     costs.add_argument("spec")
     _add_compute_options(costs)
+    _add_include_option(costs)
     costs.set_defaults(run=cmd_costs)
 
     compile_ = sub.add_parser("compile", help="compile a spec into an allocation plan")
@@ -352,10 +395,24 @@ def _parser() -> argparse.ArgumentParser:
     compile_.add_argument("--time-limit", type=_positive_float, default=None,
                           help="seconds for the solver (default: the spec's setting, 30 s)")
     _add_compute_options(compile_)
+    _add_include_option(compile_)
     compile_.set_defaults(run=cmd_compile)
 
-    verify = sub.add_parser("verify", help="check every constraint of a plan, without a solver")
+    verify = sub.add_parser(
+        "verify", help="check every constraint of a plan, without a solver",
+        description="Check a plan file on its own: every number is one, every constraint "
+        "holds (one alternative per needed node, stage and child order, together groups, one "
+        "task at a time per agent, durations) and the costs and the objective add up. "
+        "What only the spec knows is out of reach of a plan-only check: whether each cost is "
+        "the one the spec and the agents' models give (another agent's cost lowered, a pose's "
+        "reachability raised, a skill added), whether the graph is the spec's. --spec SPEC "
+        "recomputes those from the spec and compares.",
+    )
     verify.add_argument("plan")
+    verify.add_argument("--spec", help="recompute the team, the graph and every cost from this "
+                        "spec and compare them with the plan's (uses the reachability cache)")
+    _add_compute_options(verify)
+    _add_include_option(verify)
     verify.set_defaults(run=cmd_verify)
 
     schema = sub.add_parser("schema", help="print the JSON Schema of the plan file")
@@ -372,6 +429,7 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--resume", action="store_true", help="continue a run from its log")
     run.add_argument("--seed", type=int, default=None,
                      help="seed of the simulated worker's gestures")
+    _add_include_option(run)
     run.set_defaults(run=cmd_run)
 
     cache = sub.add_parser("cache", help="manage the reachability cache")

@@ -212,6 +212,18 @@ def _load_mass(use: SkillUse, spec: Spec, graph: AndOrGraph) -> float:
     return sum(spec.parts[p].mass for p in node.parts) if node else 0.0
 
 
+def payload_exceeded(task: Task, agent: Agent, spec: Spec, graph: AndOrGraph) -> str | None:
+    """Why the agent cannot hold this task's load (more than its `payload`), or None."""
+    if agent.payload is None:
+        return None
+    for use in task.chain:
+        load = _load_mass(use, spec, graph)
+        if load > agent.payload:
+            return (f"{use.skill} holds {load:g} kg, more than {agent.name}'s payload of "
+                    f"{agent.payload:g} kg")
+    return None
+
+
 def _nearest_pose(chain: Sequence[SkillUse], index: int, direction: int) -> str | None:
     k = index + direction
     while 0 <= k < len(chain):
@@ -321,8 +333,11 @@ class CostBuilder:
                 if sc.saturated:
                     o.reasons.append(f"{agent.name}'s fatigue reaches V = 1{{hand}}")
             reasons.extend(_merge_reasons(options))
+        too_heavy = payload_exceeded(task, agent, self.spec, self.graph)
+        if too_heavy:
+            reasons.append(too_heavy)
         total: float | None = None
-        if complexity is not None and score.total is not None:
+        if complexity is not None and score.total is not None and too_heavy is None:
             total = agent.weights.complexity * complexity + score.total
         return AgentTaskCost(
             total=total,
@@ -436,7 +451,8 @@ class CostBuilder:
                 if size > worst[0]:
                     worst = (size, reach, kept)
                 if use.skill == "transport" and use.pose is None:
-                    path.append(PathPoint(position=target.position, rpy=_rpy(target.rotation),
+                    path.append(PathPoint(position=list(target.position),
+                                          rpy=_list(_rpy(target.rotation)),
                                           duration=share, q=q, tau=kept))
             if missing_points:
                 complete = False
@@ -605,6 +621,8 @@ class CostBuilder:
                 options = self.options.get((task, agent_name))
                 if options is None or old.complexity is None:
                     continue
+                if payload_exceeded(self.graph.tasks[task].task, agent, self.spec, self.graph):
+                    continue  # infinite whatever the fatigue: the load is over the payload
                 scored = [self._score(agent, o, v) for o in options]
                 chosen = pick_hand([s.total for s in scored])
                 option, score = options[chosen], scored[chosen]
@@ -633,6 +651,10 @@ class CostBuilder:
 
 def _rotation(rpy: Vec3) -> np.ndarray:
     return np.asarray(pin.rpy.rpyToMatrix(*rpy))
+
+
+def _list(values: tuple[float, float, float] | None) -> list[float] | None:
+    return None if values is None else list(values)
 
 
 def _rpy(rotation: np.ndarray | None) -> tuple[float, float, float] | None:

@@ -8,8 +8,13 @@ never a large number, so no later stage can mistake "impossible" for "expensive"
 from __future__ import annotations
 
 import math
+from typing import Annotated
 
 from pydantic import BaseModel, ConfigDict, Field
+
+Triple = Annotated[list[float], Field(min_length=3, max_length=3)]
+"""Three numbers (x, y, z or r, p, y). A JSON array reads back as a list, the one sequence type a
+strictly validated plan file accepts (compiler.plan.read_plan), so the models say list."""
 
 
 class _Model(BaseModel):
@@ -42,9 +47,9 @@ class Reach(_Model):
 class PathPoint(_Model):
     """One point of a transport's straight path, where the agent's static torques are taken."""
 
-    position: tuple[float, float, float]
+    position: Triple
     """m, world frame"""
-    rpy: tuple[float, float, float] | None = None
+    rpy: Triple | None = None
     """World orientation of the TCP, when both ends of the path are oriented poses (the part
     turns evenly from one to the other); None: the orientation is free, as at a pose without one."""
     duration: float

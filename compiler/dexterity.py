@@ -597,9 +597,27 @@ def reachability(problems: Iterable[ReachProblem], *, workers: int | None = None
         done += 1
         if progress is not None:
             progress(done, total)
-    return {key: _combine(kind, [answers[job.key] for job in jobs],
+    return {key: _combine(kind, [_in_joint_order(answers[job.key], job) for job in jobs],
                           _agent(jobs[0].urdf, kind, jobs[0].source))
             for key, (kind, jobs) in plan.items()}
+
+
+def _in_joint_order(answer: TcpReach, job: _Job) -> TcpReach:
+    """Every solution with its joints in the model's order, wherever the answer came from.
+
+    The one place the order is set: a cache entry is JSON with sorted keys, a computed answer
+    follows the model, and a plan must be the same bytes warm or cold."""
+    names = _agent(job.urdf, job.kind, job.source).joint_names
+
+    def ordered(q: dict[str, float]) -> dict[str, float]:
+        out = {name: q[name] for name in names if name in q}
+        out.update((name, value) for name, value in q.items() if name not in out)
+        return out
+
+    solutions = [ordered(q) for q in answer.solutions]
+    if all(list(a) == list(b) for a, b in zip(solutions, answer.solutions, strict=True)):
+        return answer
+    return answer.model_copy(update={"solutions": solutions})
 
 
 def _combine(kind: AgentKind, answers: list[TcpReach],

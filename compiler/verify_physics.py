@@ -163,8 +163,7 @@ def _angle(a: np.ndarray, b: np.ndarray) -> float:
     return math.acos(max(-1.0, min(1.0, cos)))
 
 
-_Held = tuple[str, tuple[float, float, float], tuple[float, float, float] | None,
-              Mapping[str, float], Sequence[str]]
+_Held = tuple[str, Sequence[float], Sequence[float] | None, Mapping[str, float], Sequence[str]]
 
 
 def _targets(step: StepCost, poses: Mapping[str, PlanPose]) -> list[_Held]:
