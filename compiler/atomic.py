@@ -1,4 +1,9 @@
-"""Atomic file writes: a reader sees the old file or the new one, never half of either."""
+"""Atomic file writes: a reader sees the old file or the new one, never half of either.
+
+A write that cannot happen (a folder that is not there or not writable, a directory where the
+file should be) is the user's to fix, so it raises `WriteError`, which says which file and why in
+one line; the CLI prints it as `rolecast: error: cannot write P: <reason>` and exits 1.
+"""
 
 from __future__ import annotations
 
@@ -7,11 +12,43 @@ import tempfile
 from pathlib import Path
 
 
+class WriteError(OSError):
+    """A file that cannot be written, with the reason in words."""
+
+    def __init__(self, path: str | os.PathLike[str], reason: str) -> None:
+        super().__init__(f"cannot write {os.fspath(path)}: {reason}")
+        self.path = os.fspath(path)
+        self.reason = reason
+
+    def __str__(self) -> str:
+        return f"cannot write {self.path}: {self.reason}"
+
+
+def _reason(error: OSError) -> str:
+    return error.strerror.lower() if error.strerror else str(error)
+
+
+def check_writable(path: str | os.PathLike[str]) -> None:
+    """Raise WriteError when `path` cannot be a file we create or replace (checked up front, so
+    that a long compile does not end in an error it could have given at once)."""
+    target = Path(path)
+    if target.is_dir():
+        raise WriteError(path, "it is a directory")
+    parent = target.parent
+    if not parent.exists():
+        raise WriteError(path, f"no such directory: {parent}")
+    if not parent.is_dir():
+        raise WriteError(path, f"{parent} is not a directory")
+
+
 def write_bytes_atomic(path: str | os.PathLike[str], data: bytes) -> None:
     """Write to a temporary file beside `path`, fsync it, then rename it over `path`."""
     target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+    check_writable(target)
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+    except OSError as error:
+        raise WriteError(path, _reason(error)) from None
     try:
         umask = os.umask(0)
         os.umask(umask)
@@ -21,11 +58,13 @@ def write_bytes_atomic(path: str | os.PathLike[str], data: bytes) -> None:
             handle.flush()
             os.fsync(handle.fileno())
         os.replace(tmp, target)
-    except BaseException:
+    except BaseException as error:
         try:
             os.unlink(tmp)
         except FileNotFoundError:
             pass
+        if isinstance(error, OSError):
+            raise WriteError(path, _reason(error)) from None
         raise
     try:
         dir_fd = os.open(target.parent, os.O_RDONLY)

@@ -1,8 +1,12 @@
 """The `rolecast` command: parse arguments, run a pipeline stage, print, map errors to exit codes.
 
-Exit status: 0 success, 1 the spec is invalid or has no feasible plan, 2 wrong command-line use,
-70 a bug in rolecast (the traceback is shown with --debug). A user's mistake is never reported as
-a traceback.
+Exit status: 0 success, 1 the spec is invalid or has no feasible plan (or a file cannot be
+written), 2 wrong command-line use, 70 a bug in rolecast (the traceback is shown with --debug).
+A user's mistake is never reported as a traceback, and every error line starts the same way:
+`FILE:LINE:COL: error:` when it has a place in a spec, `rolecast: error:` otherwise.
+
+A spec argument `-` is standard input (diagnostics say `<stdin>:L:C`); `-o -` writes the plan to
+standard output, and the tables then go to standard error.
 """
 
 from __future__ import annotations
@@ -12,27 +16,67 @@ import sys
 import traceback
 from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import Any, NoReturn, cast
 
+from compiler import __version__
+from compiler.atomic import WriteError
 from compiler.diagnostics import SpecError, render_all
 
 EXIT_OK, EXIT_INVALID, EXIT_USAGE, EXIT_BUG = 0, 1, 2, 70
+STDIN = "-"
 
 
 class UsageError(Exception):
     """A command-line mistake the user can fix (exit 2)."""
 
 
+class NotAnAssembly(Exception):
+    """A spec with no assembly of its own (a module, or an empty file): nothing to compile."""
+
+    def __init__(self, path: str) -> None:
+        super().__init__(f"{path}: error: no assembly to compile (a module)")
+
+
 def _print_spec_error(error: SpecError) -> None:
-    print(render_all(error), file=sys.stderr)
+    sources: dict[str, str] = {}
+    from compiler import lower
+
+    if lower._stdin:  # standard input has no file to quote the lines from
+        sources[lower.STDIN_NAME] = lower._stdin[0].decode("utf-8", errors="replace")
+    print(render_all(error, sources), file=sys.stderr)
 
 
-def _load(path: str) -> tuple[object, object]:
+def check_spec_path(path: str) -> None:
+    """A spec argument must be `-` or a file: say what it is otherwise (exit 2)."""
+    if path == STDIN:
+        return
+    target = Path(path)
+    if target.is_dir():
+        raise UsageError(f"{path} is a directory, not a spec file")
+    if not target.is_file():
+        raise UsageError(f"no such spec file: {path}")
+
+
+def _shown(path: str) -> str:
+    return "<stdin>" if path == STDIN else path
+
+
+def require_assembly(spec: object, path: str) -> None:
+    from compiler.spec import Spec
+
+    assert isinstance(spec, Spec)
+    if not spec.assembly.name:
+        raise NotAnAssembly(_shown(path))
+
+
+def _load(path: str, *, assembly: bool = False) -> tuple[object, object]:
     from compiler.graph import build_graph
     from compiler.lower import load_spec
 
-    if not Path(path).is_file():
-        raise UsageError(f"no such spec file: {path}")
+    check_spec_path(path)
     spec = load_spec(path)
+    if assembly:
+        require_assembly(spec, path)
     return spec, build_graph(spec)
 
 
@@ -51,11 +95,14 @@ def cmd_check(args: argparse.Namespace) -> int:
         return EXIT_OK
     from compiler.agents import load_agent_models
 
-    load_agent_models(spec)
+    loaded = load_agent_models(spec)
     agents = ", ".join(f"{a.name} ({a.type}, {a.kind})" for a in spec.agents.values())
     print(f"{spec.path}: ok")
     print(f"  parts      {len(spec.parts):>3}  {', '.join(spec.parts)}")
     print(f"  agents     {len(spec.agents):>3}  {agents}")
+    for name, entry in loaded.items():
+        how = "named in the spec" if entry.agent.tcp else "the default rule"
+        print(f"  tcp             {name}: {', '.join(entry.tcps)} ({how})")
     print(f"  nodes      {len(graph.nodes):>3}  goal {graph.goal}")
     print(
         f"  OR nodes   {len(graph.or_nodes()):>3}  {', '.join(graph.or_nodes()) or '-'}"
@@ -70,7 +117,7 @@ def cmd_graph(args: argparse.Namespace) -> int:
     from compiler.graph import AndOrGraph
     from compiler.graph_view import FORMATS
 
-    _, graph = _load(args.spec)
+    _, graph = _load(args.spec, assembly=True)
     assert isinstance(graph, AndOrGraph)
     print(FORMATS[args.format](graph, None))
     return EXIT_OK
@@ -78,19 +125,21 @@ def cmd_graph(args: argparse.Namespace) -> int:
 
 def cmd_fmt(args: argparse.Namespace) -> int:
     from compiler.fmt import format_text
+    from compiler.lower import STDIN_NAME, stdin_bytes
     from compiler.parse import _decode
 
+    check_spec_path(args.spec)
+    if args.spec == STDIN and args.write:
+        raise UsageError("fmt --write needs a file; standard input is formatted to standard "
+                         "output")
     path = Path(args.spec)
-    if not path.is_file():
-        raise UsageError(f"no such spec file: {args.spec}")
-    text = _decode(path.read_bytes(), args.spec)
-    formatted = format_text(text, args.spec)
+    name = STDIN_NAME if args.spec == STDIN else args.spec
+    text = _decode(stdin_bytes() if args.spec == STDIN else path.read_bytes(), name)
+    formatted = format_text(text, name)
     if args.check:
         if formatted != text:
-            print(
-                f"{args.spec}: not in canonical layout (run `rolecast fmt --write`)",
-                file=sys.stderr,
-            )
+            print(f"rolecast: error: {name} is not in canonical layout (run `rolecast fmt "
+                  "--write`)", file=sys.stderr)
             return EXIT_INVALID
         return EXIT_OK
     if args.write:
@@ -144,10 +193,11 @@ class _Progress:
 
 
 def _analyse(args: argparse.Namespace) -> object:
+    from compiler.lower import load_spec
     from compiler.pipeline import analyse
 
-    if not Path(args.spec).is_file():
-        raise UsageError(f"no such spec file: {args.spec}")
+    check_spec_path(args.spec)
+    require_assembly(load_spec(args.spec), args.spec)
     with _Progress() as progress:
         return analyse(
             args.spec, workers=args.workers, use_cache=not args.no_cache, progress=progress
@@ -186,32 +236,39 @@ def cmd_costs(args: argparse.Namespace) -> int:
 def cmd_compile(args: argparse.Namespace) -> int:
     from rich.console import Console
 
+    from compiler.atomic import check_writable
+    from compiler.lower import load_spec
     from compiler.pipeline import compile_spec, default_plan_path
     from compiler.plan import write_plan
-    from compiler.report import hyperarc_table, table_two, timeline
+    from compiler.report import hyperarc_table, solver_summary, table_two, timeline
 
-    if not Path(args.spec).is_file():
-        raise UsageError(f"no such spec file: {args.spec}")
+    check_spec_path(args.spec)
+    output = args.output or (STDIN if args.spec == STDIN else str(default_plan_path(args.spec)))
+    if output != STDIN:
+        check_writable(output)
+    require_assembly(load_spec(args.spec), args.spec)
     with _Progress() as progress:
         analysis, solution, plan = compile_spec(
             args.spec, workers=args.workers, use_cache=not args.no_cache, solver=args.solver,
             time_limit=args.time_limit, progress=progress)
-    output = Path(args.output) if args.output else default_plan_path(args.spec)
-    write_plan(plan, output)
-    console = _console()
-    assert isinstance(console, Console)
+    if output == STDIN:
+        sys.stdout.write(plan.to_json())
+        sys.stdout.flush()
+        console = Console(stderr=True, width=120)
+    else:
+        write_plan(plan, output)
+        found = _console()
+        assert isinstance(found, Console)
+        console = found
     assigned = {t.name: t.agent for t in plan.tasks if t.agent is not None}
     order = [t.name for t in sorted(plan.tasks, key=lambda t: (t.start is None, t.start or 0.0))]
     console.print(table_two(analysis.spec, analysis.graph, solution.costs, order, assigned))
     console.print(hyperarc_table(plan))
     console.print(timeline(plan))
-    status = plan.solver.status
-    proof = "proven optimal" if status == "OPTIMAL" else "best found, NOT proven optimal"
-    console.print(
-        f"objective: cost {plan.objective.cost:.3f}, makespan {plan.objective.makespan:.1f} s "
-        f"({plan.solver.name}, {proof}, bound {plan.solver.bound}, gap {plan.solver.gap}, "
-        f"{plan.solver.wall_s:.2f} s)")
-    console.print(f"plan written to {output}")
+    for line in solver_summary(plan):
+        console.print(line, highlight=False)
+    console.print("plan written to standard output" if output == STDIN else
+                  f"plan written to {output}")
     return EXIT_OK
 
 
@@ -219,6 +276,8 @@ def cmd_verify(args: argparse.Namespace) -> int:
     from compiler.plan import PlanFileError, read_plan
     from compiler.verify import verify_plan
 
+    if Path(args.plan).is_dir():
+        raise UsageError(f"{args.plan} is a directory, not a plan file")
     try:
         plan = read_plan(args.plan)
     except PlanFileError as error:
@@ -228,7 +287,8 @@ def cmd_verify(args: argparse.Namespace) -> int:
     for violation in violations:
         print(f"{args.plan}: violation: {violation}", file=sys.stderr)
     if violations:
-        print(f"{len(violations)} violation{'s' if len(violations) != 1 else ''}", file=sys.stderr)
+        count = f"{len(violations)} violation{'s' if len(violations) != 1 else ''}"
+        print(f"rolecast: error: {args.plan}: {count}", file=sys.stderr)
         return EXIT_INVALID
     print(f"{args.plan}: ok (every constraint holds; objective cost {plan.objective.cost:.4f}, "
           f"makespan {plan.objective.makespan:.1f} s)")
@@ -245,6 +305,23 @@ def cmd_schema(args: argparse.Namespace) -> int:
 
 
 def cmd_run(args: argparse.Namespace) -> int:
+    if args.target == STDIN:
+        raise UsageError("run needs a spec or plan file: the dashboard reads the keyboard, so "
+                         "standard input cannot also be the spec")
+    if Path(args.target).is_dir():
+        raise UsageError(f"{args.target} is a directory, not a spec or plan file")
+    if args.headless:
+        if args.manual:
+            raise UsageError("--manual needs the dashboard (a person acknowledges with keys); "
+                             "--headless runs the simulated worker")
+        from compiler.headless import run_headless
+
+        return int(run_headless(args.target, log=args.log, resume=args.resume, seed=args.seed))
+    if not (sys.stdout.isatty() and sys.stdin.isatty()):
+        print("rolecast: error: run needs a terminal for its dashboard (standard input or "
+              "output is not one); pass --headless to run the plan without it, events to "
+              "standard output as JSON lines", file=sys.stderr)
+        return EXIT_USAGE
     # The dashboard lives in tui/, imported here only: the compiler never imports textual.
     from tui.app import run_command
 
@@ -304,12 +381,34 @@ def cmd_model_human(args: argparse.Namespace) -> int:
     return model_human_command(args.height, args.mass, args.output)
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with the one error prefix: `rolecast: error:` whichever subcommand erred."""
+
+    def error(self, message: str) -> NoReturn:
+        self.print_usage(sys.stderr)
+        self.exit(EXIT_USAGE, f"rolecast: error: {message}\n")
+
+
+class _SubParsers(argparse._SubParsersAction):
+    """Every subcommand also takes --debug (after its name, where people type it)."""
+
+    def add_parser(self, name: str, **kwargs: Any) -> argparse.ArgumentParser:
+        parser = super().add_parser(name, **kwargs)
+        parser.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
+                            help="show tracebacks of internal errors")
+        return parser
+
+
 def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="rolecast",
         description="Compile a collaborative assembly spec (.asm) into a capability-aware "
-        "role allocation plan for a human-robot team.",
+        "role allocation plan for a human-robot team. A spec may be `-`, standard input.",
+        epilog="exit status: 0 success; 1 an invalid spec, no feasible plan or a file that "
+        "cannot be written; 2 wrong command-line use; 70 a bug in rolecast",
     )
+    parser.register("action", "parsers", _SubParsers)
+    parser.add_argument("--version", action="version", version=f"rolecast {__version__}")
     parser.add_argument("--debug", action="store_true", help="show tracebacks of internal errors")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
 
@@ -344,7 +443,8 @@ def _parser() -> argparse.ArgumentParser:
 
     compile_ = sub.add_parser("compile", help="compile a spec into an allocation plan")
     compile_.add_argument("spec")
-    compile_.add_argument("-o", "--output", help="plan file (default: NAME.plan.json beside it)")
+    compile_.add_argument("-o", "--output", help="plan file, `-` for standard output (default: "
+                          "NAME.plan.json beside the spec; standard output for a spec from `-`)")
     compile_.add_argument("--solver", choices=("cpsat", "astar"), default=None,
                           help="cpsat (default: the spec's setting) or the paper's A* reference")
     compile_.add_argument("--time-limit", type=_positive_float, default=None,
@@ -370,6 +470,9 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--resume", action="store_true", help="continue a run from its log")
     run.add_argument("--seed", type=int, default=None,
                      help="seed of the simulated worker's gestures")
+    run.add_argument("--headless", action="store_true",
+                     help="no dashboard: run to the end with the simulated worker, each event "
+                     "to standard output as a JSON line (also where there is no terminal)")
     run.set_defaults(run=cmd_run)
 
     cache = sub.add_parser("cache", help="manage the reachability cache")
@@ -378,7 +481,7 @@ def _parser() -> argparse.ArgumentParser:
     clear.set_defaults(run=cmd_cache_clear)
 
     for extra in _EXTRA_COMMANDS:
-        extra(sub)
+        extra(cast("argparse._SubParsersAction[argparse.ArgumentParser]", sub))
     return parser
 
 
@@ -399,9 +502,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     except SpecError as error:
         _print_spec_error(error)
         return EXIT_INVALID
+    except NotAnAssembly as error:
+        print(error, file=sys.stderr)
+        return EXIT_INVALID
     except UsageError as error:
         print(f"rolecast: error: {error}", file=sys.stderr)
         return EXIT_USAGE
+    except WriteError as error:
+        print(f"rolecast: error: {error}", file=sys.stderr)
+        return EXIT_INVALID
     except KeyboardInterrupt:
         print("rolecast: interrupted", file=sys.stderr)
         return 130
@@ -412,7 +521,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             # The A* reference gave up on an instance too large for it: a limit, not a bug.
             print(f"rolecast: error: {error} (use --solver cpsat)", file=sys.stderr)
             return EXIT_INVALID
-        if args.debug:
+        if getattr(args, "debug", False):
             traceback.print_exc()
         print(
             f"rolecast: internal error: {type(error).__name__}: {error}\n"

@@ -9,7 +9,8 @@ with a human's task), it finishes on that worker's gesture, as in the paper's ex
 gesture releases the corner joint from the gripper. A human's task finishes only on the worker's
 gesture acknowledgement.
 
-Determinism is what makes `--resume` exact. Every change of state is an event, and one `_apply`
+Determinism is what makes `--resume` exact. Every change of state is an event (and so is the
+clock where a run was stopped, `stop`), and one `_apply`
 serves the live run and the replay of a log. Live events are a function of the state alone: an
 event's time is the exact time it happens (a task's start plus its duration), never the time a UI
 tick noticed it, and the simulated worker's randomness is drawn from a hash of (seed, task,
@@ -636,6 +637,9 @@ class Session:
         self.finished = True
         self.messages.append(f"✓ assembly done at {self.clock:.1f} s")
 
+    def _on_stop(self, event: Event) -> None:
+        """The run was stopped here: nothing changes but the clock (set by `_apply`)."""
+
     # -- driving ------------------------------------------------------------------------------
 
     def replay(self, events: Iterable[Event]) -> None:
@@ -671,6 +675,24 @@ class Session:
         if not self.finished:
             self.now = max(self.now, t)
         return applied
+
+    def stop(self) -> Event | None:
+        """Log where the driver's clock stands, before the run is left (the dashboard's `q`).
+
+        Between events the clock runs on unlogged: stopped 14 s into a 30 s task, a log without
+        this event resumes at the task's start, and the 14 s the dashboard showed are lost. The
+        `stop` event carries the time to the log; replaying it moves the clock there, and since
+        every event due by then was applied first, the events after it are the ones the
+        uninterrupted run has (a stop only adds itself). Nothing is logged when the clock has not
+        moved since the last event, the run is over, or a replan is pending (the clock waits at
+        the rejection until the solver answers).
+        """
+        if self.finished or self.replan_pending is not None:
+            return None
+        self.advance_to(self.now, until_replan=True)
+        if self.finished or self.replan_pending is not None or self.now <= self.clock + 1e-9:
+            return None
+        return self._emit({"t": self.now, "type": "stop"})
 
     def run_to_end(self, limit: int = 1_000_000) -> None:
         """Run with the simulated worker until the end or until a person is needed."""

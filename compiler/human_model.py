@@ -512,14 +512,16 @@ def model_human_command(height: float, mass: float, output: str | None) -> int:
     try:
         check_body(height, mass)
     except ValueError as error:
-        print(f"error: {error}", file=sys.stderr)
+        print(f"rolecast: error: {error}", file=sys.stderr)
         return 2
-    if output is None:
+    if output is None or output == "-":
         sys.stdout.write(human_urdf(height, mass))
         return 0
     try:
         write_human_urdf(output, height, mass)
-    except OSError as error:
-        print(f"error: cannot write {output}: {error.strerror or error}", file=sys.stderr)
+    except OSError as error:  # compiler.atomic.WriteError says which file and why
+        reason = str(error) if error.strerror is None else (
+            f"cannot write {output}: {error.strerror.lower()}")
+        print(f"rolecast: error: {reason}", file=sys.stderr)
         return 1
     return 0

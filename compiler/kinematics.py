@@ -44,8 +44,24 @@ HUMAN_FRAMES = {"left_foot", "right_foot", "waist"}
 HUMAN_HANDS = ("right_hand", "left_hand")
 """A human's default TCPs; the right hand comes first, so it wins a tie in dexterity."""
 
-TCP_NAMES = ("tcp", "tool0", "ee_link", "end_effector", "tool")
-"""Names a robot's tool-centre frame conventionally has, tried before its last link."""
+TCP_NAMES = ("tcp", "tool0", "flange", "ee_link", "eef", "end_effector", "tool_link", "tool",
+             "gripper", "hand")
+"""Names a robot's tool frame conventionally has (a link's whole name or its last words, as in
+`panda_hand_tcp`, `link_eef`, `arm_tool_link`), in order of preference, tried before the flange:
+the tool centre point, then the flange (UR's `tool0`), the end effector, the gripper, the hand."""
+
+
+def _ends_with_word(name: str, word: str) -> bool:
+    """`name` is `word` or ends with `_word`: `right_gripper` has the word gripper,
+    `r_gripper_r_finger` does not."""
+    return name == word or name.endswith("_" + word)
+
+
+def _is_right(name: str) -> bool:
+    """A right arm's link (`right_...`, `r_...`, `..._right...`): preferred, as a human's right
+    hand is."""
+    lowered = name.lower()
+    return lowered.startswith(("right", "r_")) or "_right" in lowered
 
 
 class ModelError(Exception):
@@ -286,17 +302,56 @@ class AgentModel:
         )
 
     def default_tcp(self) -> tuple[str, ...]:
-        """A human's two hands; a robot's conventionally named tool frame, else its last link."""
+        """The TCP when the spec names none (the rule docs/language.md states).
+
+        A human: both hands. A robot: the link with a tool-frame name (TCP_NAMES, in that order
+        of preference; of several links with one name, the one most joints move, then a right
+        arm's, then the first in the URDF); else the end of the arm's flange, where the arm ends
+        before it branches into fingers. Links only: a fixed joint's frame shares its child
+        link's name ending (Kinova's `..._joint_end_effector`) and must not make a tie.
+        """
         if self.kind == "human":
             return tuple(h for h in HUMAN_HANDS if h in self.frames)
+        links = [f for f in self.model.frames if f.type == pin.FrameType.BODY]
+        depth = {f.name: len(self.model.supports[f.parentJoint]) for f in links}
         for wanted in TCP_NAMES:
-            named = [f for f in self.frames if f == wanted or f.endswith("_" + wanted)]
-            if len(named) == 1:
-                return (named[0],)
-        # The last link: deepest in movable joints, and of those the last in the tree.
-        bodies = [f for f in self.model.frames if f.type == pin.FrameType.BODY]
-        depth = max(len(self.model.supports[f.parentJoint]) for f in bodies)
-        return ([f.name for f in bodies if len(self.model.supports[f.parentJoint]) == depth][-1],)
+            named = [f.name for f in links if _ends_with_word(f.name, wanted)]
+            if named:
+                return (min(named, key=lambda n: (-depth[n], not _is_right(n),
+                                                  named.index(n))),)
+        return (self._flange(links, depth),)
+
+    def _flange(self, links: list[pin.Frame], depth: dict[str, int]) -> str:
+        """The wrist is the last joint before the deepest links part ways (a right arm's, when
+        there are two); its link, followed along fixed joints while they do not branch."""
+        deepest = max(depth.values())
+        ends = [f for f in links if depth[f.name] == deepest]
+        ends = [f for f in ends if _is_right(f.name)] or ends
+        paths = [list(self.model.supports[f.parentJoint]) for f in ends]
+        common = 0
+        while all(len(p) > common and p[common] == paths[0][common] for p in paths):
+            common += 1
+        wrist = paths[0][common - 1]
+        on_wrist = [f for f in links if f.parentJoint == wrist]
+        if not on_wrist:
+            return ends[-1].name
+        frames = self.model.frames
+
+        def parent_link(frame: pin.Frame) -> str | None:
+            via = frames[frame.parentFrame]
+            if via.type != pin.FrameType.FIXED_JOINT:
+                return None
+            return str(frames[via.parentFrame].name)
+
+        names = {f.name for f in on_wrist}
+        children: dict[str | None, list[str]] = {}
+        for frame in on_wrist:
+            parent = parent_link(frame)
+            children.setdefault(parent if parent in names else None, []).append(frame.name)
+        link = children[None][0]
+        while len(children.get(link, [])) == 1:
+            link = children[link][0]
+        return link
 
     def frame_pose(self, q: np.ndarray, name: str) -> np.ndarray:
         """4x4 pose of a frame in the agent frame at configuration q (pinocchio FK)."""

@@ -144,7 +144,8 @@ class _Loader:
         self.modules: list[_Module] = []
         self._loaded: set[Path] = set()
 
-    def load(self, path: Path, display: str, stack: tuple[Path, ...], at: Span | None) -> None:
+    def load(self, path: Path, display: str, stack: tuple[Path, ...], at: Span | None,
+             data: bytes | None = None) -> None:
         resolved = path.resolve()
         if resolved in stack:
             assert at is not None
@@ -155,7 +156,8 @@ class _Loader:
         if resolved in self._loaded:
             return
         try:
-            data = resolved.read_bytes()
+            if data is None:
+                data = resolved.read_bytes()
         except OSError as exc:
             if at is None:
                 raise
@@ -892,13 +894,34 @@ def lower_modules(modules: list[_Module], errors: Collector) -> Spec:
     return _Lowerer(errors, modules).lower()
 
 
+STDIN = "-"
+"""The spec path that means standard input (read once; imports are found from the cwd)."""
+STDIN_NAME = "<stdin>"
+"""How diagnostics name standard input: `<stdin>:L:C: error: ...`."""
+_stdin: list[bytes] = []
+
+
+def stdin_bytes() -> bytes:
+    """Standard input, read on first use and kept: every stage that loads `-` sees one text."""
+    if not _stdin:
+        import sys
+
+        _stdin.append(sys.stdin.buffer.read())
+    return _stdin[0]
+
+
 def load_spec(path: str | os.PathLike[str]) -> Spec:
-    """Parse, import, lower and check a spec file; raise SpecError with every error found."""
+    """Parse, import, lower and check a spec file; raise SpecError with every error found.
+
+    `-` is standard input, named `<stdin>` in diagnostics and in the plan."""
     errors = Collector()
     display = os.fspath(path)
     loader = _Loader(errors)
+    data = None
+    if display == STDIN:
+        display, data = STDIN_NAME, stdin_bytes()
     try:
-        loader.load(Path(display), display, (), None)
+        loader.load(Path(display), display, (), None, data)
     except OSError as exc:
         raise FileNotFoundError(f"{display}: {exc.strerror or exc}") from None
     if errors.diagnostics or not loader.modules:

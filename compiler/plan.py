@@ -124,7 +124,8 @@ class PlanLevel(_Model):
 
 class PlanSolver(_Model):
     name: Literal["cpsat", "astar"]
-    status: Literal["OPTIMAL", "FEASIBLE"]
+    status: Literal["OPTIMAL", "FEASIBLE", "HEURISTIC"]
+    """HEURISTIC: not the solver's plan but the greedy list schedule it fell back on (notes)."""
     bound: float | None
     """Bound on the first level of the objective."""
     gap: float | None
@@ -140,6 +141,8 @@ class PlanSolver(_Model):
     fatigue: Literal["independent", "accumulated"]
     iterations: int
     converged: bool
+    notes: list[str] = []
+    """Why the plan is less than proven optimal and reproducible, in words (empty: it is both)."""
 
 
 class Plan(_Model):
@@ -222,7 +225,7 @@ def build_plan(spec: Spec, graph: AndOrGraph, costs: CostTable, solution: Soluti
             reproducible=solution.reproducible, workers=solution.workers, seed=solution.seed,
             time_resolution=solution.time_resolution, cost_resolution=solution.cost_resolution,
             fatigue=solution.fatigue, iterations=solution.iterations,
-            converged=solution.converged,
+            converged=solution.converged, notes=list(solution.notes),
         ),
     )
 

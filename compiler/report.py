@@ -116,7 +116,9 @@ def timeline(plan: Plan, width: int = 60) -> Group:
     timed = [t for t in plan.tasks if t.agent is not None and t.start is not None
              and t.end is not None]
     horizon = max((t.end for t in timed if t.end is not None), default=0.0) or 1.0
-    lines = [Text(f"Timeline (0 to {horizon:.0f} s)", style="bold")]
+    listed = plan.solver.name == "astar" or plan.solver.status == "HEURISTIC"
+    what = "; a greedy list schedule, not optimised" if listed else ""
+    lines = [Text(f"Timeline (0 to {horizon:.0f} s{what})", style="bold")]
     for agent in plan.agents:
         row = [" "] * width
         labels: list[str] = []
@@ -132,3 +134,37 @@ def timeline(plan: Plan, width: int = 60) -> Group:
         lines.append(text)
         lines.append(Text(" " * 11 + ", ".join(labels), style="dim"))
     return Group(*lines)
+
+
+def _number(value: float | None, unit: str = "") -> str:
+    return "none proven" if value is None else f"{value:.4g}{unit}"
+
+
+def solver_summary(plan: Plan) -> list[str]:
+    """The objective, what the solver proved, and why not more: the lines after the timeline.
+
+    A plan that is not proven optimal, not reproducible, or not the solver's own says why (the
+    plan's `solver.notes`), so that "bound none proven" never stands unexplained.
+    """
+    solver = plan.solver
+    proof = {
+        "OPTIMAL": "proven optimal",
+        "FEASIBLE": "best found, NOT proven optimal",
+        "HEURISTIC": "HEURISTIC: not the solver's plan, NOT optimised",
+    }[solver.status]
+    first = solver.objective[0] if solver.objective else "cost"
+    unit = " s" if first == "makespan" else ""
+    if solver.status == "OPTIMAL":
+        proved = ""
+    else:
+        gap = "-" if solver.gap is None else f"{100 * solver.gap:.1f}%"
+        proved = f", {first} bound {_number(solver.bound, unit)}, gap {gap}"
+    makespan = plan.objective.makespan
+    times = " (of the list schedule)" if solver.name == "astar" else ""
+    lines = [
+        f"objective: cost {plan.objective.cost:.3f}, makespan {makespan:.1f} s{times} "
+        f"({solver.name}, {proof}{proved}, {solver.wall_s:.2f} s"
+        f"{'' if solver.reproducible else ', not reproducible'})"
+    ]
+    lines.extend(f"  why: {note}" for note in solver.notes)
+    return lines

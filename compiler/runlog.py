@@ -138,6 +138,8 @@ class RunLog:
     def create(cls, path: str | os.PathLike[str], header: Mapping[str, Any]) -> RunLog:
         """A new log; refuses (LogExists) when the file is there, whatever it holds."""
         target = Path(path)
+        if target.is_dir():
+            raise RunLogError(f"cannot write {target}: it is a directory")
         try:
             handle = open(target, "xb")
         except FileExistsError:
@@ -145,6 +147,9 @@ class RunLog:
                 f"{target} exists: pass --resume to continue that run, "
                 "or remove the file to start again"
             ) from None
+        except OSError as error:  # a folder missing or not writable: the user's to fix
+            raise RunLogError(f"cannot write {target}: "
+                              f"{(error.strerror or str(error)).lower()}") from None
         log = cls(target, handle)
         log._write(_encode({"format": LOG_FORMAT, "version": LOG_VERSION, **header}))
         _fsync_dir(target.parent)

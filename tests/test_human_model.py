@@ -312,7 +312,7 @@ def test_model_human_command_rejects_impossible_bodies(
     out = tmp_path / "h.urdf"
     assert model_human_command(height, mass, str(out)) == 2
     err = capsys.readouterr().err
-    assert err.startswith("error: ") and err.count("\n") == 1
+    assert err.startswith("rolecast: error: ") and err.count("\n") == 1
     assert not out.exists()
     with pytest.raises(ValueError):
         human_urdf(height, mass)
@@ -325,7 +325,7 @@ def test_model_human_command_reports_an_unwritable_path(
     blocker.write_text("")
     assert model_human_command(1.75, 75.0, str(blocker / "h.urdf")) == 1
     err = capsys.readouterr().err
-    assert err.startswith("error: cannot write") and err.count("\n") == 1
+    assert err.startswith("rolecast: error: cannot write") and err.count("\n") == 1
 
 
 def test_write_human_urdf_replaces_the_file(tmp_path: Path) -> None:

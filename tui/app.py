@@ -129,6 +129,8 @@ class RolecastApp(App[None]):
         self._last = time.monotonic()
         self._logged = 0
         """events already written to the event log widget"""
+        self._quit_when_idle = False
+        """`q` came while the solver ran in a thread: quit once it has answered."""
 
     # -- starting -----------------------------------------------------------------------------
 
@@ -149,7 +151,10 @@ class RolecastApp(App[None]):
         try:
             start = job(progress)
         except Exception as error:  # a user-facing error from the compiler or the log
-            self.call_from_thread(self.exit, None, 1, str(error))
+            message = str(error)
+            if ": error: " not in message.split("\n")[0]:
+                message = f"rolecast: error: {message}"
+            self.call_from_thread(self.exit, None, 1, message)
             return
         self.call_from_thread(self._begin, start)
 
@@ -273,12 +278,35 @@ class RolecastApp(App[None]):
 
     def _mutated(self, before: int, error: str | None) -> None:
         self.busy = None
+        if self._quit_when_idle:
+            self.stop_session()
+            self.exit()
+            return
         self._last = time.monotonic()
         if error:
             self.notify(error, severity="warning", timeout=4)
         self.refresh_dashboard(self._session().events[before:])
 
     # -- keys ---------------------------------------------------------------------------------
+
+    async def action_quit(self) -> None:
+        """Quit with the clock the dashboard shows logged (Session.stop), so that `--resume`
+        continues from there; while the solver runs in a thread, once it has answered."""
+        if self.busy:
+            self._quit_when_idle = True
+            self.notify(f"quitting once {self.busy} is over…", timeout=5)
+            return
+        self.stop_session()
+        self.exit()
+
+    def stop_session(self) -> None:
+        """Log where the run stands (a no-op before the dashboard runs, and when nothing moved)."""
+        session = self.session
+        if session is None or not self._live or self.busy:
+            return
+        before = len(session.events)
+        session.stop()
+        self.refresh_dashboard(session.events[before:])
 
     def _idle_session(self) -> Session | None:
         if not self._live or self._dashboard() is None or self.screen is not self.dashboard:
@@ -407,6 +435,7 @@ def _compile_job(spec: Path, plan_path: Path, log_path: Path, resume: bool, sim:
         import json
 
         from compiler import pipeline
+        from compiler.atomic import WriteError
         from compiler.diagnostics import SpecError, render_all
         from compiler.plan import write_plan
 
@@ -414,7 +443,10 @@ def _compile_job(spec: Path, plan_path: Path, log_path: Path, resume: bool, sim:
             _, _, plan = pipeline.compile_spec(spec, progress=progress)
         except SpecError as error:
             raise RunLogError(render_all(error)) from None
-        write_plan(plan, plan_path)
+        try:
+            write_plan(plan, plan_path)
+        except WriteError as error:
+            raise RunLogError(str(error)) from None
         data = json.loads(plan.to_json())
         return open_run(data, plan_path=str(plan_path), log_path=log_path, resume=resume,
                         sim=sim, seed=seed, replan=SolverReplan(data))
@@ -430,20 +462,29 @@ def _spec_unchanged(spec: Path, data: dict[str, Any]) -> bool:
 
 def run_command(target: str, *, speed: float = 1.0, manual: bool = False, log: str | None = None,
                 resume: bool = False, seed: int | None = None) -> int:
-    """`rolecast run SPEC_OR_PLAN`: 0 when the dashboard is quit, 1 for a plan or log problem,
-    2 for a file that is not there. Errors are printed to stderr, never as a traceback."""
+    """`rolecast run SPEC_OR_PLAN`: 0 when the dashboard is quit, 1 for a spec, plan or log
+    problem, 2 for a file that is not there. Errors are printed to stderr as `rolecast: error:`
+    lines (a spec's as `FILE:L:C: error:`), never as a traceback."""
     path = Path(target)
+    if path.is_dir():
+        print(f"rolecast: error: {target} is a directory, not a spec or plan file",
+              file=sys.stderr)
+        return 2
     if not path.is_file():
-        print(f"rolecast run: no such file: {target}", file=sys.stderr)
+        print(f"rolecast: error: no such file: {target}", file=sys.stderr)
         return 2
     is_spec = path.suffix == ".asm"
     plan_path = path.with_name(path.name.removesuffix(".asm") + ".plan.json") if is_spec else path
     log_path = Path(log) if log else default_log_path(plan_path)
     sim = WorkerSim(enabled=not manual)
     try:
+        if log_path.is_dir():
+            raise RunLogError(f"cannot write {log_path}: it is a directory")
         if not resume and log_path.exists():
             raise LogExists(f"{log_path} exists: pass --resume to continue that run, "
                             "or remove the file to start again")
+        if is_spec:
+            _check_spec(path, target)
         if is_spec and not (resume and plan_path.is_file()):
             app = make_app(job=_compile_job(path, plan_path, log_path, resume, sim, seed),
                            target=target, speed=speed)
@@ -457,11 +498,16 @@ def run_command(target: str, *, speed: float = 1.0, manual: bool = False, log: s
                              sim=sim, seed=seed, replan=SolverReplan(data))
             app = make_app(start=start, speed=speed, target=target)
     except (PlanDataError, RunLogError) as error:
-        print(f"rolecast run: {error}", file=sys.stderr)
+        print(f"rolecast: error: {error}", file=sys.stderr)
         return 1
+    except _SpecProblem as problem:
+        print(problem, file=sys.stderr)
+        return 1
+    _quit_on_signals(app)
     try:
         app.run()
     finally:
+        app.stop_session()  # an exit by a signal: the clock is logged all the same
         if app.start is not None:
             app.start.log.close()
     for note in app.notes:
@@ -473,3 +519,33 @@ def run_command(target: str, *, speed: float = 1.0, manual: bool = False, log: s
         print(f"rolecast run: {done}/{total} tasks, t = {session.clock:.1f} s, {state}; "
               f"log {log_path}")
     return app.return_code or 0
+
+
+class _SpecProblem(Exception):
+    """A spec that cannot run, with its message already in the CLI's words."""
+
+
+def _check_spec(path: Path, target: str) -> None:
+    """Before the dashboard starts: the spec parses and has an assembly of its own."""
+    from compiler.diagnostics import SpecError, render_all
+    from compiler.lower import load_spec
+
+    try:
+        spec = load_spec(path)
+    except SpecError as error:
+        raise _SpecProblem(render_all(error)) from None
+    if not spec.assembly.name:
+        raise _SpecProblem(f"{target}: error: no assembly to compile (a module)")
+
+
+def _quit_on_signals(app: RolecastApp) -> None:
+    """SIGTERM and SIGHUP (a closed terminal) quit the dashboard as `q` does, clock logged."""
+    import signal
+
+    def quit_app(signum: int, frame: object) -> None:
+        app.call_later(app.exit)
+
+    for name in ("SIGTERM", "SIGHUP"):
+        number = getattr(signal, name, None)
+        if number is not None:
+            signal.signal(number, quit_app)

@@ -98,8 +98,10 @@ class ObjectiveLevel(_Model):
 
 class Solution(_Model):
     solver: Literal["cpsat", "astar"]
-    status: Literal["OPTIMAL", "FEASIBLE"]
-    """OPTIMAL: every level of the objective is proven optimal."""
+    status: Literal["OPTIMAL", "FEASIBLE", "HEURISTIC"]
+    """OPTIMAL: every level of the objective is proven optimal. FEASIBLE: a plan, not proven
+    optimal (`notes` says why). HEURISTIC: CP-SAT gave no plan; this is the greedy list schedule
+    of the DP's cost-optimal tree (`notes` says why), its makespan not optimised."""
     method: str
     chosen: list[str]
     """The chosen hyperarcs, in the graph's order."""
@@ -127,6 +129,8 @@ class Solution(_Model):
     converged: bool = True
     time_resolution: float
     cost_resolution: float = COST_RESOLUTION
+    notes: list[str] = []
+    """Why the plan is less than proven optimal and reproducible, in words (empty: it is both)."""
 
     @property
     def bound(self) -> float | None:
@@ -235,9 +239,14 @@ def solve(
         )])
     rank = {"cost": lambda s: s.cost, "makespan": lambda s: s.makespan}
     best = min(measured, key=lambda s: tuple(rank[o](s) for o in order))
+    why = (f"with accumulated fatigue the costs depend on the plan: after {len(keys)} rounds of "
+           "solving and recomputing them, the agents' task sequences "
+           f"{'came back to an earlier round' if cycled else 'still changed'} (not converged); "
+           "the plan is the best of the rounds by its recomputed costs, which no solver "
+           "bounded, so no bound or gap is proven")
     return best.model_copy(update={
         "fatigue": "accumulated", "iterations": len(keys), "converged": False,
-        "wall_s": time.perf_counter() - started,
+        "wall_s": time.perf_counter() - started, "notes": [why],
     })
 
 
@@ -296,9 +305,13 @@ def _solution(
             blocked[arc_name] = "; ".join(d.message for d in dp.own[arc_name].blocked)
         elif dp.arc_cost.get(arc_name) is None:
             blocked[arc_name] = "a child cannot be made, or the choice would discard done work"
+    if raw.status == "HEURISTIC":
+        status: Literal["OPTIMAL", "FEASIBLE", "HEURISTIC"] = "HEURISTIC"
+    else:
+        status = "OPTIMAL" if all(lv.optimal for lv in levels) else "FEASIBLE"
     return Solution(
         solver="astar" if name == "astar" else "cpsat",
-        status="OPTIMAL" if all(lv.optimal for lv in levels) else "FEASIBLE",
+        status=status,
         method=raw.method,
         chosen=[a for a in graph.hyperarcs if a in chosen],
         assignment=assignment,
@@ -316,6 +329,7 @@ def _solution(
         subtree_cost={a: dp.arc_cost.get(a) for a in graph.hyperarcs},
         blocked=blocked,
         time_resolution=problem.tick,
+        notes=list(raw.notes),
     )
 
 

@@ -160,4 +160,7 @@ def solve_astar(problem: Problem, *, time_limit: float = 30.0,
     levels = [Level("cost", steps, steps, True),
               Level("makespan", makespan_ticks(problem, schedule), None, False)]
     return RawSolution(chosen, schedule, "OPTIMAL", levels, time.perf_counter() - started,
-                       f"astar ({expansions} states expanded)", True)
+                       f"astar ({expansions} states expanded)", True,
+                       ["A* minimises the cost only: the start times are a greedy list schedule "
+                        "of its plan (each task at its earliest start, in task order), not "
+                        "optimised, and the makespan is that schedule's"])

@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from ortools.sat.python import cp_model
 
@@ -69,6 +69,8 @@ class RawSolution:
     wall_s: float
     method: str
     reproducible: bool
+    notes: list[str] = field(default_factory=list)
+    """Why the answer is less than a proven, reproducible optimum, in words for the user."""
 
 
 class _Variables:
@@ -80,9 +82,11 @@ class _Variables:
         self.end: dict[str, Lit] = {}
         self.assign: dict[str, dict[str, Lit]] = {}
         self.intervals: dict[str, list[cp_model.IntervalVar]] = {}
+        """agent -> what it does: the (task, agent) intervals and its busy blocks."""
+        self.does: dict[str, list[cp_model.IntervalVar]] = {}
+        """task -> its (task, agent) intervals, one present when its hyperarc is chosen."""
         self.makespan: Lit | None = None
         self.needed: dict[str, Lit] = {}
-        self.length: dict[str, Lit] = {}
         self.used: list[tuple[Lit, str, list[str]]] = []
         """(literal, agent, tasks): the agent does one of these tasks (symmetry breaking)."""
 
@@ -147,8 +151,6 @@ class AllocationModel:
                 start = end = span
             self.model.add_hint(start_var, start)
             self.model.add_hint(v.end[task], end)
-            if task in v.length:
-                self.model.add_hint(v.length[task], end - start)
         for lit, agent, tasks in v.used:
             self.model.add_hint(lit, any(schedule.get(t, ("", 0))[0] == agent for t in tasks))
         assert v.makespan is not None
@@ -186,7 +188,14 @@ def _add_hyperarc_choice(m: AllocationModel) -> None:
 
 
 def _add_task_variables(m: AllocationModel) -> None:
-    """Start and end per task, one optional interval per allowed agent, one agent if chosen."""
+    """Start and end per task, one optional interval per allowed agent, one agent if chosen.
+
+    An optional interval is built as start + fixed size (its end an expression of its start), never
+    with the task's end variable: OR-Tools 9.15 proves models infeasible that have a solution when
+    an optional interval with an end variable of its own sits in a no-overlap or a cumulative
+    after two precedences (the minimal model is tests/test_cpsat_bug.py). The task's end is tied
+    to the present interval by one linear equation instead, which says the same.
+    """
     problem, scope, v = m.problem, m.scope, m.vars
     for agent in problem.agents:
         v.intervals[agent] = []
@@ -204,15 +213,20 @@ def _add_task_variables(m: AllocationModel) -> None:
             ticks = {a: problem.options[task][a].ticks for a in agents}
             if arc in scope.mandatory and len(agents) == 1:
                 (agent,) = agents
-                v.intervals[agent].append(m.model.new_interval_var(
-                    v.start[task], ticks[agent], v.end[task], f"do[{task},{agent}]"))
+                interval = m.model.new_interval_var(
+                    v.start[task], ticks[agent], v.end[task], f"do[{task},{agent}]")
+                v.intervals[agent].append(interval)
+                v.does[task] = [interval]
                 m.cost_constant += problem.options[task][agent].steps
                 continue
             v.assign[task] = {a: m.model.new_bool_var(f"assign[{task},{a}]") for a in agents}
             lits = v.assign[task]
+            v.does[task] = []
             for agent in agents:
-                v.intervals[agent].append(m.model.new_optional_interval_var(
-                    v.start[task], ticks[agent], v.end[task], lits[agent], f"do[{task},{agent}]"))
+                interval = m.model.new_optional_fixed_size_interval_var(
+                    v.start[task], ticks[agent], lits[agent], f"do[{task},{agent}]")
+                v.intervals[agent].append(interval)
+                v.does[task].append(interval)
                 m._cost_terms.append((lits[agent], problem.options[task][agent].steps))
             m.model.add(sum(lits.values()) == (1 if arc in scope.mandatory else v.chosen[arc]))
             m.model.add(v.end[task] == v.start[task] + sum(ticks[a] * lits[a] for a in agents))
@@ -315,31 +329,17 @@ def _add_shared_capacity(m: AllocationModel) -> None:
     No-overlap per agent with optional intervals does not see that two identical cobots share
     one queue of work; this cumulative does, and gives CP-SAT the load bound it needs to prove a
     makespan (measured: without it the bound stalls far below the load of the busiest pair).
+    It reuses the (task, agent) intervals: exactly one of a task's is present when its hyperarc
+    is chosen, none when it is not, so the cumulative holds exactly what the agents do.
     """
-    v, graph = m.vars, m.problem.graph
+    v = m.vars
     sets = {frozenset(c) for c in m.scope.candidates.values() if len(c) > 1}
     for agents in sorted(sets, key=lambda s: sorted(s)):
         members = [t for t, c in m.scope.candidates.items()
                    if set(c) <= agents and t not in m.problem.pinned]
         if len(members) <= len(agents):
             continue
-        intervals = []
-        for task in members:
-            arc = graph.tasks[task].hyperarc
-            lengths = {m.problem.options[task][a].ticks for a in m.scope.candidates[task]}
-            if len(lengths) == 1:
-                size: cp_model.LinearExprT = lengths.pop()
-            elif task in v.length:
-                size = v.length[task]
-            else:
-                size = v.length[task] = m.model.new_int_var(0, max(lengths), f"length[{task}]")
-                m.model.add(size == v.end[task] - v.start[task])
-            if arc in m.scope.mandatory:
-                intervals.append(m.model.new_interval_var(v.start[task], size, v.end[task],
-                                                          f"share[{task}]"))
-            else:
-                intervals.append(m.model.new_optional_interval_var(
-                    v.start[task], size, v.end[task], v.chosen[arc], f"share[{task}]"))
+        intervals = [interval for task in members for interval in v.does[task]]
         m.model.add_cumulative(intervals, [1] * len(intervals), len(agents))
 
 
@@ -412,11 +412,6 @@ def solve_cpsat(
         # even when the interval is absent (found by hypothesis: a long task of an alternative
         # not taken, longer than the greedy plan).
         horizon = max(makespan_ticks(problem, greedy), _longest_task_end(problem, scope))
-        if not cost_first:
-            # Makespan first searches every alternative: the DP's cost-optimal tree, scheduled
-            # greedily, did not bound that model (CP-SAT proved it INFEASIBLE on an instance
-            # hypothesis found), so the horizon is the one every plan fits in.
-            horizon = max(horizon, _serial_horizon(problem, scope))
         if objective == ("cost",):
             return RawSolution(chosen, greedy, "OPTIMAL",
                                [Level("cost", dp.optimum, dp.optimum, True)],
@@ -445,36 +440,48 @@ def solve_cpsat(
     solver = _solver(workers, seed, remaining())
     name = solver.status_name(solver.solve(m.model))
     method = ("dp+" if use_dp else "") + "cpsat"
-    if name == "INFEASIBLE" and use_dp and horizon < _serial_horizon(problem, scope):
-        # The greedy plan fits in this horizon, so the model has a solution; OR-Tools 9.15 was
-        # seen to prove such a model infeasible anyway (a makespan-first instance hypothesis
-        # found; the same model with every variable fixed to a plan is feasible). A wider
-        # horizon avoided it there: try once more with the horizon every plan fits in.
-        horizon = _serial_horizon(problem, scope)
-        m, goal = _model(problem, scope, horizon, mode)
-        m.hint(chosen, canonical_labels(problem, m.classes, greedy))
-        solver = _solver(workers, seed, remaining())
-        name = solver.status_name(solver.solve(m.model))
-    if name == "INFEASIBLE" and use_dp:
+    if name in ("INFEASIBLE", "UNKNOWN") and use_dp:
+        # The greedy plan is a solution of this model, so INFEASIBLE can only be a bug (ours or
+        # CP-SAT's); UNKNOWN means no plan within the time limit. Either way the plan is the
+        # greedy one, and it says so: status HEURISTIC, and why.
+        why = (f"CP-SAT answered {name} on a model that has a plan (the list schedule of the "
+               "cost-optimal tree): a bug in rolecast or in OR-Tools, please report it"
+               if name != "UNKNOWN" else
+               f"CP-SAT found no plan within the time limit ({time_limit:.3g} s)")
         return _greedy_answer(problem, dp, chosen, greedy, time.perf_counter() - started,
-                              cost_first)
+                              cost_first, f"{why}; the plan is the list schedule of the "
+                              "DP's cost-optimal tree, its makespan not optimised")
     if name not in ("OPTIMAL", "FEASIBLE"):
-        if name == "UNKNOWN":
-            return _greedy_answer(problem, dp, chosen, greedy, time.perf_counter() - started,
-                                  cost_first)
-        raise RuntimeError(f"CP-SAT ended with status {name} on a model that has a solution")
+        raise RuntimeError(f"CP-SAT ended with status {name} without a plan to fall back on")
     optimal = name == "OPTIMAL"
     best = int(solver.best_objective_bound)
     picked, raw = _read(m, solver)
+    notes: list[str] = []
+    if not optimal:
+        notes.append(f"CP-SAT stopped at the time limit ({time_limit:.3g} s) before proving the "
+                     "optimum: the plan is the best found, the bound the best proven")
     reproducible = False
     if optimal and deterministic:
         value = int(solver.objective_value)
+        share = min(remaining(), max(REPRODUCE_FLOOR, REPRODUCE_SHARE * time_limit))
+        until = time.perf_counter() + share
+
+        def budget() -> float:
+            return max(min(remaining(), until - time.perf_counter()), 0.01)
+
         again = _reproduce(problem, scope, value if mode == "makespan" else horizon, mode,
-                           value, chosen, greedy if use_dp else {}, workers, seed, remaining)
+                           value, chosen, greedy if use_dp else {}, workers, seed, budget)
         if again is not None:
             picked, raw = again
             reproducible = True
             method += " (reproducible pass)"
+        else:
+            notes.append(f"the reproducible pass found no plan of the proven value within its "
+                         f"share of the time limit ({share:.1f} s): the plan is the first "
+                         "pass's, optimal but not reproducible (another run may return another "
+                         "optimal plan)")
+    elif not deterministic:
+        notes.append("the reproducible pass was not asked for")
     schedule = left_shift(problem, picked, raw)
     span = makespan_ticks(problem, schedule)
     cost = sum(problem.options[t][a].steps for t, (a, _) in schedule.items())
@@ -490,25 +497,34 @@ def solve_cpsat(
         levels = [Level("makespan", span, span_bound, optimal or span_bound == span),
                   Level("cost", cost, cost if optimal else None, optimal)]
     return RawSolution(picked, schedule, name, levels, time.perf_counter() - started, method,
-                       reproducible)
+                       reproducible, notes)
 
 
 _SET_TIMES = cp_model.FIXED_SEARCH
 _RESTARTS = cp_model.PORTFOLIO_WITH_QUICK_RESTART_SEARCH
-REPRODUCE_PASSES: tuple[tuple[bool, dict[str, object]], ...] = (
-    (True, {"num_workers": 1, "search_branching": _SET_TIMES, "max_deterministic_time": 0.05}),
-    (False, {"num_workers": 1, "max_deterministic_time": 0.25}),
-    (True, {"num_workers": 1, "search_branching": _RESTARTS, "max_deterministic_time": 0.25}),
-    (False, {"num_workers": 1, "max_deterministic_time": 1.0}),
-    (True, {"num_workers": 1, "search_branching": _RESTARTS, "max_deterministic_time": 1.0}),
-    (False, {"interleave_search": True, "interleave_batch_size": 24}),
+REPRODUCE_PASSES: tuple[tuple[bool, bool, dict[str, object]], ...] = (
+    (True, True, {"search_branching": _SET_TIMES, "max_deterministic_time": 0.05}),
+    (False, True, {"search_branching": _RESTARTS, "max_deterministic_time": 0.25}),
+    (True, False, {"max_deterministic_time": 0.25}),
+    (True, True, {"search_branching": _RESTARTS, "max_deterministic_time": 0.25}),
+    (False, False, {"max_deterministic_time": 1.0}),
+    (True, False, {"max_deterministic_time": 1.0}),
+    (True, True, {"search_branching": _RESTARTS, "max_deterministic_time": 1.0}),
 )
-"""The reproducible pass's searches, tried in turn until one finds the known optimum: (set times
-first?, parameters). Each is deterministic: one worker stopped by a deterministic-time budget
-(CP-SAT's work units, about seconds), or the interleaved parallel loop with a fixed batch size,
-whose answer does not depend on the number of workers (measured: the same plan with 2, 4 and 8).
-On 200-hyperarc instances each of the first three alone failed somewhere where another took
-under 0.1 work units; in turn they needed at most 0.3."""
+"""The reproducible pass's searches, tried in turn until one finds the known optimum: (start
+from the greedy plan's hint?, set times first?, parameters). Each runs one worker with a fixed
+seed and stops on a deterministic-time budget (CP-SAT's work units: the same on every machine,
+though one unit took from 4 to 13 s of wall time on the instances of bench/), so which pass
+succeeds, and the plan it returns, depend on the input alone. The hint is the greedy plan, longer
+than the optimum: on 200-hyperarc instances it led most searches to a plan at once, on the
+Brandimarte job shop (bench/brandimarte.py) it misled every one, where the same search without it
+took 0.1 s; so the passes alternate. Measured on bench/'s instances, the first success came at
+most 0.7 work units and 6 s in (docs/performance.md)."""
+REPRODUCE_SHARE = 0.25
+"""The reproducible pass gets at most this share of the time limit (at least REPRODUCE_FLOOR s,
+at most what is left): past it, an optimal plan that is not reproducible is the better answer
+than one that arrives at the time limit."""
+REPRODUCE_FLOOR = 2.0
 
 
 def _model(problem: Problem, scope: Scope, horizon: int,
@@ -556,28 +572,29 @@ def _read(m: AllocationModel, solver: cp_model.CpSolver) -> tuple[list[str], Sch
 
 def _reproduce(
     problem: Problem, scope: Scope, horizon: int, mode: str, value: int, chosen: list[str],
-    greedy: Schedule, workers: int, seed: int, remaining: Callable[[], float],
+    greedy: Schedule, workers: int, seed: int, budget: Callable[[], float],
 ) -> tuple[list[str], Schedule] | None:
     """The same optimum found again by a search whose path depends on the input alone.
 
     The fast parallel search proves the optimal value, but which of the optimal plans it returns
     depends on thread timing. With the value known, a fresh model that demands it is a pure
     feasibility problem, and the searches of REPRODUCE_PASSES find a plan that depends on the
-    input alone: the first is the scheduling heuristic "set times" (each task, in task order,
-    at its earliest start), the others CP-SAT's own. None if the wall clock ran out first (the
+    input alone: some with the scheduling heuristic "set times" (each task, in task order, at its
+    earliest start), the others CP-SAT's own. None if the budget (wall clock) ran out first (the
     caller then keeps the first answer, which is not reproducible).
     """
-    for set_times, params in REPRODUCE_PASSES:
+    del workers  # one worker: the search path then depends on the input alone
+    for hinted, set_times, params in REPRODUCE_PASSES:
         m, goal = _model(problem, scope, horizon, mode)
         m.model.add(goal == value)
-        if greedy:
+        if greedy and hinted:
             m.hint(chosen, canonical_labels(problem, m.classes, greedy))
         if set_times:
             order = sorted((t for t in m.vars.start if t not in problem.pinned),
                            key=problem.task_index.__getitem__)
             m.model.add_decision_strategy([m.vars.start[t] for t in order],
                                           cp_model.CHOOSE_LOWEST_MIN, cp_model.SELECT_MIN_VALUE)
-        solver = _solver(workers, seed, remaining(), **params)
+        solver = _solver(1, seed, budget(), **params)
         name = solver.status_name(solver.solve(m.model))
         if name in ("OPTIMAL", "FEASIBLE"):
             return _read(m, solver)
@@ -588,7 +605,7 @@ def _reproduce(
 
 def _greedy_answer(
     problem: Problem, dp: DPResult, chosen: list[str], greedy: Schedule, wall: float,
-    cost_first: bool,
+    cost_first: bool, why: str,
 ) -> RawSolution:
     span = makespan_ticks(problem, greedy)
     cost = sum(problem.options[t][a].steps for t, (a, _) in greedy.items())
@@ -596,4 +613,5 @@ def _greedy_answer(
               Level("makespan", span, None, False)]
     if not cost_first:
         levels.reverse()
-    return RawSolution(chosen, greedy, "FEASIBLE", levels, wall, "dp+list-schedule", False)
+    return RawSolution(chosen, greedy, "HEURISTIC", levels, wall, "dp+list-schedule", False,
+                       [why])
