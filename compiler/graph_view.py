@@ -39,45 +39,69 @@ def as_text(graph: AndOrGraph, chosen: set[str] | None = None) -> str:
     return "\n".join(lines)
 
 
-def _quote(name: str) -> str:
-    return '"' + name.replace('"', '\\"') + '"'
+def _quote(text: str) -> str:
+    """A DOT quoted string: backslashes and quotes escaped, so any text stays one string."""
+    return '"' + text.replace("\\", "\\\\").replace('"', '\\"') + '"'
+
+
+def _dot_id(kind: str, name: str) -> str:
+    """`"node:NAME"` or `"arc:NAME"`: a node and a hyperarc of one name never share an id (a
+    subassembly `feed_A` beside the feed `feed_A`), and quoting keeps every name one id."""
+    return _quote(f"{kind}:{name}")
 
 
 def as_dot(graph: AndOrGraph, chosen: set[str] | None = None) -> str:
-    """Nodes as boxes (parts) and rounded boxes (subassemblies), hyperarcs as small points."""
+    """Nodes as boxes (parts) and rounded boxes (subassemblies), hyperarcs as small points.
+
+    Ids carry their kind; the names people read are labels, free of any rule."""
     out = ["digraph andor {", "  rankdir=BT;", "  node [fontname=Helvetica];"]
     for node in graph.nodes.values():
         shape = "box" if node.is_part else "box, style=rounded"
-        out.append(f"  {_quote(node.name)} [shape={shape}];")
+        out.append(f"  {_dot_id('node', node.name)} [label={_quote(node.name)}, shape={shape}];")
     for arc in graph.hyperarcs.values():
         style = ', color="red", penwidth=2' if chosen and arc.name in chosen else ""
-        out.append(f"  {_quote(arc.name)} [shape=point, xlabel={_quote(_stage_text(arc))}{style}];")
-        out.append(f"  {_quote(arc.name)} -> {_quote(arc.makes)} [arrowhead=normal{style}];")
+        arc_id = _dot_id("arc", arc.name)
+        label = _quote(f"{arc.name}: {_stage_text(arc)}")
+        out.append(f"  {arc_id} [shape=point, xlabel={label}{style}];")
+        out.append(f"  {arc_id} -> {_dot_id('node', arc.makes)} [arrowhead=normal{style}];")
         for child in arc.children:
-            out.append(f"  {_quote(child)} -> {_quote(arc.name)} [arrowhead=none{style}];")
+            out.append(f"  {_dot_id('node', child)} -> {arc_id} [arrowhead=none{style}];")
     out.append("}")
     return "\n".join(out)
 
 
-def _mermaid_id(name: str) -> str:
-    return "n_" + "".join(c if c.isalnum() or c == "_" else "_" for c in name)
+def _mermaid_id(kind: str, name: str) -> str:
+    """A Mermaid id, unique by construction: a kind prefix (`n_` node, `h_` hyperarc), then the
+    name with letters and digits kept, `_` doubled and any other character as `_HEX_`. The
+    encoding is one-to-one, so two names never meet in one id (`a-b` is `a_2d_b`, `a_b` is
+    `a__b`), and no id is a Mermaid keyword such as `end`."""
+    out = []
+    for char in name:
+        if char.isascii() and char.isalnum():
+            out.append(char)
+        elif char == "_":
+            out.append("__")
+        else:
+            out.append(f"_{ord(char):x}_")
+    return f"{kind}_{''.join(out)}"
+
+
+def _mermaid_label(text: str) -> str:
+    """A label between Mermaid's quotes: a quote is written as its entity."""
+    return '"' + text.replace('"', "#quot;") + '"'
 
 
 def as_mermaid(graph: AndOrGraph, chosen: set[str] | None = None) -> str:
     out = ["flowchart BT"]
     for node in graph.nodes.values():
-        label = node.name
-        out.append(
-            f'  {_mermaid_id(node.name)}["{label}"]'
-            if node.is_part
-            else f'  {_mermaid_id(node.name)}("{label}")'
-        )
+        node_id, label = _mermaid_id("n", node.name), _mermaid_label(node.name)
+        out.append(f"  {node_id}[{label}]" if node.is_part else f"  {node_id}({label})")
     for arc in graph.hyperarcs.values():
-        arc_id = _mermaid_id("arc_" + arc.name)
-        out.append(f'  {arc_id}{{{{"{arc.name}: {_stage_text(arc)}"}}}}')
-        out.append(f"  {arc_id} --> {_mermaid_id(arc.makes)}")
+        arc_id = _mermaid_id("h", arc.name)
+        out.append(f"  {arc_id}{{{{{_mermaid_label(f'{arc.name}: {_stage_text(arc)}')}}}}}")
+        out.append(f"  {arc_id} --> {_mermaid_id('n', arc.makes)}")
         for child in arc.children:
-            out.append(f"  {_mermaid_id(child)} --- {arc_id}")
+            out.append(f"  {_mermaid_id('n', child)} --- {arc_id}")
         if chosen and arc.name in chosen:
             out.append(f"  style {arc_id} stroke-width:3px")
     return "\n".join(out)

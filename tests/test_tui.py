@@ -55,6 +55,12 @@ def text(app: RolecastApp, widget: type) -> str:
     return app.screen.query_one(widget).text.plain
 
 
+def screen_lines(app: RolecastApp) -> list[str]:
+    """What the terminal shows, line by line: the composited screen, borders and all."""
+    strips = app.screen._compositor.render_strips()
+    return ["".join(segment.text for segment in strip) for strip in strips]
+
+
 async def test_the_dashboard_shows_every_panel(tmp_path: Path) -> None:
     app = app_for(tmp_path)
     async with app.run_test(size=SIZE) as pilot:
@@ -246,6 +252,102 @@ async def test_quit_key(tmp_path: Path) -> None:
         await pilot.press("q")
         await pilot.pause()
     assert app.return_code == 0
+
+
+def _log_events(path: Path) -> list[dict[str, Any]]:
+    import json
+
+    return [json.loads(line) for line in path.read_text().splitlines()[1:]]
+
+
+async def test_quit_mid_task_keeps_the_clock_and_resume_continues_there(tmp_path: Path) -> None:
+    """Regression: `q` 14 s into a 30 s task left a log that resumed at 0 s (the clock between
+    events was never logged). The stop event keeps what the header showed."""
+    app = make_app(start=start(tmp_path, SIM), paused=True, speed=20.0, tick=0.05)
+    async with app.run_test(size=SIZE) as pilot:
+        await live(pilot, app)
+        await pilot.press("space")
+        session = app.session
+        assert session is not None
+        for _ in range(200):
+            await pilot.pause(0.05)
+            if session.now > 8.0:
+                break
+        await pilot.press("space")  # pause, to read the header the user reads
+        await pilot.pause()
+        shown = text(app, StatusLine)
+        now = session.now
+        assert f"t = {now:7.1f} s" in shown
+        assert 8.0 < now < 30.0 and session.status("feed_SP") is Status.RUNNING
+        await pilot.press("q")
+        await pilot.pause()
+    assert app.return_code == 0
+    app.start.log.close()  # type: ignore[union-attr]
+    events = _log_events(tmp_path / "frame.plan.log")
+    assert events[-1]["type"] == "stop" and events[-1]["t"] == pytest.approx(now)
+
+    data = frame_plan(helper=True)
+    again = open_run(data, plan_path="frame.plan.json", log_path=tmp_path / "frame.plan.log",
+                     resume=True, sim=SIM, seed=1, replan=fake_replan(view_from_dict(data)))
+    resumed = again.session
+    assert resumed.clock == pytest.approx(now) and resumed.now == pytest.approx(now)
+    assert resumed.status("feed_SP") is Status.RUNNING
+    assert resumed.run_of("feed_SP").start == 0.0  # type: ignore[union-attr]
+    resumed.run_to_end()
+    again.log.close()
+
+    whole = open_run(data, plan_path="frame.plan.json", log_path=tmp_path / "whole.log",
+                     resume=False, sim=SIM, seed=1, replan=fake_replan(view_from_dict(data)))
+    whole.session.run_to_end()
+    whole.log.close()
+
+    def story(events: list[dict[str, Any]]) -> list[dict[str, Any]]:
+        return [{k: v for k, v in e.items() if k != "n"} for e in events if e["type"] != "stop"]
+
+    assert story(_log_events(tmp_path / "frame.plan.log")) == story(
+        _log_events(tmp_path / "whole.log"))
+
+
+async def test_the_dashboard_fits_80_by_24(tmp_path: Path) -> None:
+    """Regression: at 80 columns the footer was cut before `q Quit`, and the gestures and
+    events panels were a few characters wide."""
+    app = make_app(start=start(tmp_path, helper=False), paused=True)
+    async with app.run_test(size=(80, 24)) as pilot:
+        await live(pilot, app)
+        await pilot.pause()
+        lines = screen_lines(app)
+        assert len(lines) == 24 and all(len(line) == 80 for line in lines)
+        footer = lines[-1]
+        for key in ("q Quit", "space Pause", "a Ack", "r Reject", "n Step", "w What-if",
+                    "v View"):
+            assert key in footer, footer
+        shown = "\n".join(lines)
+        for title in ("Timeline", "Agents", "Cost c(w, task)", "Gestures", "Events"):
+            assert title in shown, title
+        assert "1.360 ◀" in shown  # the cost row whole, with its mark
+        assert "no gesture" in shown and "feed_SP" in shown
+
+
+@pytest.mark.parametrize("size", [SIZE, (80, 24)])
+async def test_the_what_if_dialog_shows_what_is_typed(tmp_path: Path,
+                                                      size: tuple[int, int]) -> None:
+    """Regression: Textual's focus border on the 1-line Input covered the typed value."""
+    app = app_for(tmp_path)
+    async with app.run_test(size=size) as pilot:
+        await live(pilot, app)
+        await pilot.press("w")
+        await pilot.pause()
+        field = app.screen.query_one("#w-cobot-complexity", Input)
+        assert app.focused is field
+        await pilot.press("backspace", "7", "full_stop", "5")
+        await pilot.pause()
+        assert field.value == "7.5"
+        row = screen_lines(app)[field.region.y]
+        assert "cobot" in row and "7.5" in row, row
+        await pilot.press("tab", "backspace", "2")
+        await pilot.pause()
+        row = screen_lines(app)[field.region.y]
+        assert "7.5" in row and " 2 " in row, row  # the unfocused one still reads
 
 
 async def test_a_spec_compiles_in_a_thread_with_progress(tmp_path: Path) -> None:

@@ -47,18 +47,24 @@ class RunScreen(Screen[None]):
     """The dashboard. Keys that a focused Tree also uses are priority bindings."""
 
     BINDINGS = [
+        Binding("q", "app.quit", "Quit", priority=True),
+        Binding("space", "app.toggle_pause", "Pause", priority=True),
         Binding("a", "app.acknowledge", "Ack", priority=True),
         Binding("r", "app.reject", "Reject", priority=True),
-        Binding("space", "app.toggle_pause", "Pause", priority=True),
         Binding("n", "app.step", "Step", priority=True),
-        Binding("plus,equals_sign", "app.faster", "Faster", key_display="+", priority=True),
-        Binding("minus", "app.slower", "Slower", key_display="-", priority=True),
-        Binding("tab", "app.next_task(1)", "Select", key_display="tab/↑↓", priority=True),
+        Binding("tab", "app.next_task(1)", "Select", priority=True),
         Binding("shift+tab", "app.next_task(-1)", "Prev task", show=False, priority=True),
+        Binding("plus,equals_sign", "app.faster", "Speed", key_display="+/-", priority=True),
+        Binding("minus", "app.slower", "Slower", show=False, priority=True),
         Binding("w", "app.what_if", "What-if", priority=True),
         Binding("v", "app.switch_view", "View", priority=True),
-        Binding("q", "app.quit", "Quit", priority=True),
     ]
+    """Quit first: the footer is cut at the terminal's edge, and at 80 columns every key must
+    still show (the footer lists them in this order)."""
+    HORIZONTAL_BREAKPOINTS = [(0, "-narrow"), (100, "-wide")]
+    """Below 100 columns (down to 80) the panels take the narrow widths of app.tcss."""
+    VERTICAL_BREAKPOINTS = [(0, "-short"), (30, "-tall")]
+    """Below 30 rows (down to 24) the gestures panel gives its rows to the events."""
 
     def __init__(self, session: Session) -> None:
         super().__init__()

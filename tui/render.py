@@ -188,11 +188,12 @@ def cost_table(session: Session, task: str) -> Text:
                                                      status is Status.DONE and run.end else "")
         text.append(f"→ {agent}, {status.value if status else ''}{when}\n")
     totals = session.costs_now(task)
-    text.append(f"{'agent':<9}{'T':>6}{'D':>6}{'V':>6}{'total':>6}\n", style="underline")
+    pad = min(9, max([5, *(len(name) + 1 for name in info.costs)]))  # 80 columns: no waste
+    text.append(f"{'agent':<{pad}}{'T':>6}{'D':>6}{'V':>6}{'total':>6}\n", style="underline")
     for name, terms in info.costs.items():
         mark = " ◀" if name == agent else ""
         row = _row(terms, session.weights[name], totals[name])
-        text.append(f"{name:<9.9}{row}{mark}\n")
+        text.append(f"{name:<{pad}.{pad}}{row}{mark}\n")
         if totals[name] is None:
             text.append(f"  {INFINITY}: {terms.reason or 'infinite with these weights'}\n",
                         style="dim")

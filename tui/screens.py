@@ -63,8 +63,8 @@ class WhatIfScreen(ModalScreen[bool]):
                               border: round $accent; padding: 0 1; }
     WhatIfScreen Grid { grid-size: 4; grid-columns: 14 1fr 1fr 1fr; grid-gutter: 0 1;
                         height: auto; grid-rows: 1; }
-    WhatIfScreen Input { border: none; height: 1; padding: 0 1; background: $boost; }
-    WhatIfScreen Input:focus { text-style: bold reverse; }
+    WhatIfScreen Input { padding: 0 1; background: $boost; }
+    WhatIfScreen Input:focus { background: $accent 35%; text-style: bold; }
     WhatIfScreen #whatif-result { height: auto; max-height: 10; margin: 1 0 0 0; }
     WhatIfScreen Horizontal { height: auto; }
     WhatIfScreen Button { margin: 0 1 0 0; }
@@ -92,7 +92,9 @@ class WhatIfScreen(ModalScreen[bool]):
                 for agent, betas in self.session.weights.items():
                     yield Label(agent)
                     for term in TERMS:
-                        yield Input(f"{betas[term]:g}", type="number",
+                        # compact: one line, no border. A 1-line Input keeps Textual's tall
+                        # focus border otherwise, which covers the very line it types on.
+                        yield Input(f"{betas[term]:g}", type="number", compact=True,
                                     id=f"w-{agent}-{term}")
             yield Static(Text("enter or Solve re-solves the rest of the run with these weights",
                               style="dim"), id="whatif-result")
