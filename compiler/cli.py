@@ -20,7 +20,7 @@ from typing import Any, NoReturn, cast
 
 from compiler import __version__
 from compiler.atomic import WriteError
-from compiler.diagnostics import SpecError, render_all
+from compiler.diagnostics import NotAnAssembly, SpecError, render_all
 
 EXIT_OK, EXIT_INVALID, EXIT_USAGE, EXIT_BUG = 0, 1, 2, 70
 STDIN = "-"
@@ -28,13 +28,6 @@ STDIN = "-"
 
 class UsageError(Exception):
     """A command-line mistake the user can fix (exit 2)."""
-
-
-class NotAnAssembly(Exception):
-    """A spec with no assembly of its own (a module, or an empty file): nothing to compile."""
-
-    def __init__(self, path: str) -> None:
-        super().__init__(f"{path}: error: no assembly to compile (a module)")
 
 
 def _print_spec_error(error: SpecError) -> None:
@@ -62,11 +55,11 @@ def _shown(path: str) -> str:
 
 
 def require_assembly(spec: object, path: str) -> None:
+    from compiler.diagnostics import require_assembly as require
     from compiler.spec import Spec
 
     assert isinstance(spec, Spec)
-    if not spec.assembly.name:
-        raise NotAnAssembly(_shown(path))
+    require(spec, _shown(path))
 
 
 def _load(path: str, *, assembly: bool = False) -> tuple[object, object]:
@@ -226,6 +219,10 @@ def cmd_costs(args: argparse.Namespace) -> int:
         for agent, cost in by_agent.items():
             if cost.reason:
                 console.print(f"  {task} · {agent}: ∞ because {cost.reason}")
+    if analysis.spec.settings.fatigue == "accumulated":
+        console.print("  fatigue accumulated: each cost above is the task's with its agent "
+                      "rested; `rolecast compile` recomputes them along each agent's tasks in "
+                      "the plan, fatigue carried over (docs/language.md, Settings)")
     console.print()
     console.print(reach_chart(analysis.spec, analysis.graph, analysis.costs))
     console.print()

@@ -12,7 +12,7 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from compiler.spec import Span
+from compiler.spec import Span, Spec
 
 
 @dataclass(frozen=True)
@@ -113,3 +113,17 @@ def render_all(error: SpecError, sources: dict[str, str] | None = None) -> str:
     text = "\n".join(render(d, sources) for d in error.diagnostics)
     count = len(error.diagnostics)
     return f"{text}\n{count} error{'s' if count != 1 else ''}"
+
+
+class NotAnAssembly(Exception):
+    """A spec with no assembly of its own (a module, or an empty file): nothing to compile, draw
+    or run. Not a SpecError: no line is wrong, the file is simply a library of types."""
+
+    def __init__(self, path: str) -> None:
+        super().__init__(f"{path}: error: no assembly to compile (a module)")
+
+
+def require_assembly(spec: Spec, path: str) -> None:
+    """Raise NotAnAssembly for a module; `path` is how the user named the file."""
+    if not spec.assembly.name:
+        raise NotAnAssembly(path)

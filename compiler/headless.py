@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from compiler.execute import Event, WorkerSim
-from compiler.plan_view import PlanDataError, SolverReplan, read_plan_data
+from compiler.plan_view import PlanDataError, SolverReplan, read_plan_data, solver_notes
 from compiler.runlog import LogExists, RunLogError, default_log_path, open_run
 
 
@@ -51,11 +51,13 @@ def run_headless(target: str, *, log: str | None = None, resume: bool = False,
     plan_path = path.with_name(path.name.removesuffix(".asm") + ".plan.json") if is_spec else path
     log_path = Path(log) if log else default_log_path(plan_path)
     try:
+        if log_path.is_dir():
+            raise RunLogError(f"cannot write {log_path}: it is a directory")
         if not resume and log_path.exists():
             raise LogExists(f"{log_path} exists: pass --resume to continue that run, "
                             "or remove the file to start again")
         if is_spec:
-            from compiler.cli import require_assembly
+            from compiler.diagnostics import require_assembly
             from compiler.lower import load_spec
 
             require_assembly(load_spec(path), target)
@@ -65,6 +67,7 @@ def run_headless(target: str, *, log: str | None = None, resume: bool = False,
     except (PlanDataError, RunLogError) as error:
         print(f"rolecast: error: {error}", file=sys.stderr)
         return 1
+    start.notes.extend(solver_notes(data))
     session = start.session
 
     def emit(event: Event) -> None:

@@ -323,7 +323,8 @@ class AgentModel:
 
     def _flange(self, links: list[pin.Frame], depth: dict[str, int]) -> str:
         """The wrist is the last joint before the deepest links part ways (a right arm's, when
-        there are two); its link, followed along fixed joints while they do not branch."""
+        there are two); its link, followed along fixed joints while the tree does not branch
+        (a hand's fingers, a camera beside the flange end the walk)."""
         deepest = max(depth.values())
         ends = [f for f in links if depth[f.name] == deepest]
         ends = [f for f in ends if _is_right(f.name)] or ends
@@ -332,24 +333,19 @@ class AgentModel:
         while all(len(p) > common and p[common] == paths[0][common] for p in paths):
             common += 1
         wrist = paths[0][common - 1]
-        on_wrist = [f for f in links if f.parentJoint == wrist]
+        on_wrist = {f.name for f in links if f.parentJoint == wrist}
         if not on_wrist:
             return ends[-1].name
         frames = self.model.frames
-
-        def parent_link(frame: pin.Frame) -> str | None:
-            via = frames[frame.parentFrame]
-            if via.type != pin.FrameType.FIXED_JOINT:
-                return None
-            return str(frames[via.parentFrame].name)
-
-        names = {f.name for f in on_wrist}
-        children: dict[str | None, list[str]] = {}
-        for frame in on_wrist:
-            parent = parent_link(frame)
-            children.setdefault(parent if parent in names else None, []).append(frame.name)
-        link = children[None][0]
-        while len(children.get(link, [])) == 1:
+        children: dict[str, list[str]] = {}
+        top: list[str] = []
+        for frame in links:  # a link's parent link, through a fixed joint or a movable one
+            parent = str(frames[frames[frame.parentFrame].parentFrame].name)
+            children.setdefault(parent, []).append(frame.name)
+            if frame.name in on_wrist and parent not in on_wrist:
+                top.append(frame.name)
+        link = top[0]
+        while len(children.get(link, [])) == 1 and children[link][0] in on_wrist:
             link = children[link][0]
         return link
 

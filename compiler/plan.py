@@ -3,7 +3,9 @@
 The keys of plan.md are kept exactly; this module adds only keys, never renames:
 - `goal` and `nodes` (every node with its parts and its alternatives) and, per hyperarc, `kind`,
   `stages` (a list of stages, a stage a list of groups, a group the tasks that start together),
-  `reason` (why `cost` is null) and `subtree_cost` (the cheapest plan for its node through it).
+  `reason` (why `cost` is null) and `subtree_cost` (the least cost of making its node by this
+  hyperarc: its own tasks at their least cost plus each child made at its least cost; the
+  "through it" column of `rolecast compile`).
   With them a plan carries its whole AND/OR graph, so `verify_plan` can recheck every constraint
   and the objective without the spec, the cost stage or the solver.
 - per task, `pinned` (done or running when the plan was made, so its times are history, not the
@@ -11,7 +13,9 @@ The keys of plan.md are kept exactly; this module adds only keys, never renames:
 - per agent, `threshold_unit` beside `threshold`: a threshold of "%" is a share of each joint's
   effort limit, which only the URDF knows.
 - in `solver`, every level of the objective with its own bound, gap and proof, and what makes the
-  plan reproducible (workers, seed, resolutions).
+  plan reproducible (workers, seed, resolutions); `notes`, why the plan is less than a proven,
+  reproducible optimum; and the status `HEURISTIC` beside plan.md's two, for a plan that is the
+  greedy list schedule CP-SAT's failure left (notes say which failure).
 
 A hyperarc's `cost` is the cost of its own tasks: as assigned when chosen, at their cheapest (the
 DP's value) when not, null with a `reason` when no agent assignment exists. Infinite costs are

@@ -206,6 +206,22 @@ def read_plan_data(path: str | Path) -> dict[str, Any]:
     return data
 
 
+def solver_notes(data: Mapping[str, Any]) -> list[str]:
+    """What a run should tell the user about the plan it runs: a plan that is not proven optimal
+    (or not the solver's own) says so, with the plan's own reasons."""
+    solver = data.get("solver")
+    if not isinstance(solver, Mapping):
+        return []
+    status = solver.get("status")
+    notes = [str(n) for n in solver.get("notes") or [] if isinstance(n, str)]
+    if status == "OPTIMAL" and not notes:
+        return []
+    what = {"FEASIBLE": "not proven optimal", "HEURISTIC": "HEURISTIC (not the solver's plan)"}
+    head = f"the plan is {what.get(str(status), str(status))}" if status != "OPTIMAL" else (
+        "about the plan")
+    return [f"{head}: {note}" for note in notes] or [head]
+
+
 def _per_joint(values: list[float], joints: tuple[str, ...]) -> np.ndarray:
     """One value for all joints, one per joint, or one per arm joint shared by both arms."""
     if not joints:

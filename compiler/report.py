@@ -160,7 +160,7 @@ def solver_summary(plan: Plan) -> list[str]:
         gap = "-" if solver.gap is None else f"{100 * solver.gap:.1f}%"
         proved = f", {first} bound {_number(solver.bound, unit)}, gap {gap}"
     makespan = plan.objective.makespan
-    times = " (of the list schedule)" if solver.name == "astar" else ""
+    times = " of a list schedule" if solver.name == "astar" else ""
     lines = [
         f"objective: cost {plan.objective.cost:.3f}, makespan {makespan:.1f} s{times} "
         f"({solver.name}, {proof}{proved}, {solver.wall_s:.2f} s"

@@ -107,8 +107,8 @@ def test_a_syntax_error_names_what_was_expected(tmp_path: Path) -> None:
     ("fmt", "start", "needle"),
     [
         ("text", "frame [subassembly]", "join_frame: align_lp -> hold_lp+screw_lp"),
-        ("dot", "digraph andor {", '"feed_SP" -> "SP"'),
-        ("mermaid", "flowchart BT", "n_SP --- n_arc_join_half"),
+        ("dot", "digraph andor {", '"arc:feed_SP" -> "node:SP"'),
+        ("mermaid", "flowchart BT", "n_SP --- h_join__half"),
     ],
 )
 def test_graph_formats(fmt: str, start: str, needle: str) -> None:
@@ -181,3 +181,213 @@ def test_wrong_command_line_use_exits_2(args: tuple[str, ...]) -> None:
     assert result.returncode == 2, (result.stdout, result.stderr)
     assert "Traceback" not in result.stderr
     assert result.stderr.strip()
+
+
+# -- the conventions of a command-line tool ------------------------------------------------------
+
+
+def test_version_and_python_dash_m_compiler() -> None:
+    from compiler import __version__
+
+    result = rolecast("--version")
+    assert result.returncode == 0 and result.stdout.strip() == f"rolecast {__version__}"
+    module = subprocess.run([sys.executable, "-m", "compiler", "--version"], cwd=ROOT,
+                            capture_output=True, text=True, timeout=120)
+    assert module.returncode == 0 and module.stdout.strip() == f"rolecast {__version__}"
+
+
+def test_debug_is_accepted_after_the_subcommand() -> None:
+    result = rolecast("check", "--debug", EXAMPLE)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.startswith(f"{EXAMPLE}: ok")
+
+
+def test_a_spec_from_standard_input(tmp_path: Path) -> None:
+    text = (ROOT / EXAMPLE).read_text(encoding="utf-8")
+    ok = subprocess.run([sys.executable, "-m", "compiler.cli", "check", "-"], cwd=ROOT,
+                        input=text, capture_output=True, text=True, timeout=120)
+    assert ok.returncode == 0, ok.stderr
+    assert ok.stdout.startswith("<stdin>: ok")
+    broken = text.replace("place CJ at bench", "place CJ at bnch")
+    line = broken.split("\n").index(
+        "  feed CJ: pickup CJ at storage_cj, transport CJ for 20 s, place CJ at bnch") + 1
+    bad = subprocess.run([sys.executable, "-m", "compiler.cli", "check", "-"], cwd=ROOT,
+                         input=broken, capture_output=True, text=True, timeout=120)
+    assert bad.returncode == 1
+    err = bad.stderr.splitlines()
+    assert err[0].startswith(f"<stdin>:{line}:") and "unknown pose 'bnch'" in err[0]
+    assert err[1].endswith("place CJ at bnch")  # the line is quoted from standard input
+    formatted = subprocess.run([sys.executable, "-m", "compiler.cli", "fmt", "-"], cwd=ROOT,
+                               input=text, capture_output=True, text=True, timeout=120)
+    assert formatted.returncode == 0 and formatted.stdout == text
+
+
+def test_a_directory_given_as_a_spec_says_so() -> None:
+    for command in (("check", "examples"), ("compile", "examples"), ("fmt", "examples"),
+                    ("graph", "examples"), ("run", "examples")):
+        result = rolecast(*command)
+        assert result.returncode == 2, (command, result.stderr)
+        assert result.stderr.strip() == "rolecast: error: examples is a directory, not a " + (
+            "spec or plan file" if command[0] == "run" else "spec file"), result.stderr
+
+
+@pytest.mark.parametrize(
+    ("args", "expected"),
+    [
+        (("check",), "rolecast: error: the following arguments are required: spec"),
+        (("model", "human", "--height", "9"), "rolecast: error: height must be between"),
+        (("verify", "no/such.plan.json"), "rolecast: error: "),
+        (("graph", "--format", "svg", EXAMPLE), "rolecast: error: argument --format"),
+    ],
+)
+def test_one_error_prefix_for_every_command(args: tuple[str, ...], expected: str) -> None:
+    result = rolecast(*args)
+    assert result.returncode in (1, 2)
+    last = result.stderr.strip().splitlines()[-1]
+    assert last.startswith(expected), result.stderr
+
+
+def test_fmt_check_uses_the_error_prefix(tmp_path: Path) -> None:
+    messy = tmp_path / "messy.asm"
+    messy.write_text('part A{mass 1 kg}\n', encoding="utf-8")
+    result = rolecast("fmt", "--check", str(messy))
+    assert result.returncode == 1
+    assert result.stderr.startswith(f"rolecast: error: {messy} is not in canonical layout")
+
+
+def test_readme_lists_every_exit_code() -> None:
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    table = readme[readme.index("Exit status:"):].split("\n\n")[1]
+    for code in ("0", "1", "2", "70"):
+        assert f"| `{code}` |" in table, code
+
+
+# -- a module is not an assembly ---------------------------------------------------------------
+
+
+@pytest.mark.parametrize("command", ["compile", "graph", "costs", "run"])
+@pytest.mark.parametrize("spec", ["specs/panda.asm", "empty.asm"])
+def test_a_module_has_no_assembly_to_compile(command: str, spec: str, tmp_path: Path) -> None:
+    """Regression: `internal error: KeyError: ''` (exit 70), and `run` printed `''`."""
+    (tmp_path / "empty.asm").write_text("", encoding="utf-8")
+    path = str(ROOT / spec) if spec.startswith("specs/") else str(tmp_path / spec)
+    args = (command, path, "--headless") if command == "run" else (command, path)
+    result = rolecast(*args, cwd=tmp_path)
+    assert result.returncode == 1, result.stderr
+    assert result.stderr.strip() == f"{path}: error: no assembly to compile (a module)"
+    assert not list(tmp_path.glob("*.plan.*"))
+    checked = rolecast("check", path, cwd=tmp_path)
+    assert checked.returncode == 0 and "a module" in checked.stdout
+
+
+def test_the_dashboard_refuses_a_module_before_it_starts(tmp_path: Path,
+                                                         capsys: pytest.CaptureFixture[str]
+                                                         ) -> None:
+    from tui.app import run_command
+
+    empty = tmp_path / "empty.asm"
+    empty.write_text("", encoding="utf-8")
+    assert run_command(str(empty)) == 1
+    assert capsys.readouterr().err.strip() == f"{empty}: error: no assembly to compile " \
+        "(a module)"
+
+
+# -- the graph's ids ---------------------------------------------------------------------------
+
+COLLIDING = """\
+import "panda"
+import "worker"
+
+pose bench = (0.55, 0, 0.10)
+pose shelf = (0.30, -0.40, 0.05)
+
+part A          { mass 100 g }
+part B          { mass 100 g }
+part arc_feed_A { mass 100 g }
+
+agent cobot    : panda  { base (0, 0, 0) }
+agent operator : worker { base (1.10, 0, -0.75) yaw 180 deg }
+
+assembly goal {
+  feed A:          pickup A at shelf, place A at bench
+  feed B:          pickup B at shelf, place B at bench
+  feed arc_feed_A: pickup arc_feed_A at shelf, place arc_feed_A at bench
+
+  join A, B -> feed_A {
+    task fit: align B with A at bench
+  }
+  join feed_A, arc_feed_A -> goal {
+    task fix: tool "driver" at bench for 10 s
+  }
+}
+"""
+"""A subassembly `feed_A` beside the feed `feed_A` of part A (a DOT collision before), and a part
+`arc_feed_A` (the Mermaid id of the hyperarc `feed_A` before)."""
+
+
+def _ids(statements: list[str], pattern: str) -> list[str]:
+    import re
+
+    found = [re.match(pattern, s.strip()) for s in statements]
+    return [m.group(1) for m in found if m]
+
+
+def test_graph_ids_are_unique_by_construction(tmp_path: Path) -> None:
+    spec = tmp_path / "colliding.asm"
+    spec.write_text(COLLIDING, encoding="utf-8")
+    nodes, arcs = 5, 5
+    dot = rolecast("graph", "--format", "dot", str(spec))
+    assert dot.returncode == 0, dot.stderr
+    lines = dot.stdout.splitlines()
+    declared = _ids(lines, r'^("(?:[^"\\]|\\.)*") \[(?:label|shape)')
+    assert len(declared) == len(set(declared)) == nodes + arcs, declared
+    edges = _ids(lines, r'^("(?:[^"\\]|\\.)*") ->') + _ids(lines, r'-> ("(?:[^"\\]|\\.)*")')
+    assert set(edges) <= set(declared)
+    assert '[label="feed_A", shape=box, style=rounded]' in dot.stdout  # the name, free
+
+    mermaid = rolecast("graph", "--format", "mermaid", str(spec))
+    assert mermaid.returncode == 0, mermaid.stderr
+    lines = mermaid.stdout.splitlines()[1:]
+    declared = _ids(lines, r"^(\w+)[\[({]")
+    assert len(declared) == len(set(declared)) == nodes + arcs, declared
+    used = {w for line in lines if "--" in line for w in line.split() if w[0] in "nh"}
+    assert used <= set(declared)
+    assert '("feed_A")' in mermaid.stdout and '["arc_feed_A"]' in mermaid.stdout
+
+
+# -- run without a terminal ----------------------------------------------------------------------
+
+
+def test_run_without_a_terminal_refuses_in_one_line(tmp_path: Path) -> None:
+    sys.path.insert(0, str(ROOT / "tests"))
+    from exec_fixtures import frame_plan, write
+
+    write(frame_plan(), tmp_path / "frame.plan.json")
+    result = rolecast("run", "frame.plan.json", cwd=tmp_path)
+    assert result.returncode == 2
+    assert result.stderr.count("\n") == 1 and result.stderr.startswith(
+        "rolecast: error: run needs a terminal") and "--headless" in result.stderr
+    assert not (tmp_path / "frame.plan.log").exists()
+
+
+def test_run_headless_prints_events_as_json_lines_and_resumes(tmp_path: Path) -> None:
+    import json
+
+    sys.path.insert(0, str(ROOT / "tests"))
+    from exec_fixtures import frame_plan, write
+
+    write(frame_plan(), tmp_path / "frame.plan.json")
+    result = rolecast("run", "frame.plan.json", "--headless", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    events = [json.loads(line) for line in result.stdout.splitlines()]
+    assert [e["n"] for e in events] == list(range(len(events)))
+    assert events[-1]["type"] == "end"
+    logged = (tmp_path / "frame.plan.log").read_text().splitlines()[1:]
+    assert [json.loads(line) for line in logged] == events
+    assert "8/8 tasks" in result.stderr and "done" in result.stderr
+    again = rolecast("run", "frame.plan.json", "--headless", cwd=tmp_path)
+    assert again.returncode == 1 and "--resume" in again.stderr
+    resumed = rolecast("run", "frame.plan.json", "--headless", "--resume", cwd=tmp_path)
+    assert resumed.returncode == 0 and resumed.stdout == ""  # nothing left to happen
+    manual = rolecast("run", "frame.plan.json", "--headless", "--manual", cwd=tmp_path)
+    assert manual.returncode == 2 and "--manual needs the dashboard" in manual.stderr

@@ -110,3 +110,139 @@ def test_accumulated_fatigue_carries_over_between_an_agents_tasks(tmp_path: Path
     first = plans["accumulated"]["feed_SP"]
     assert first["costs"]["cobot"]["V"] == pytest.approx(
         plans["independent"]["feed_SP"]["costs"]["cobot"]["V"])
+
+
+# -- writing files: the user's mistakes, one line each -------------------------------------------
+
+SYS = Path("/sys")
+"""sysfs refuses new files even to root: a permission denial every test machine can produce."""
+
+
+@pytest.fixture(scope="module")
+def cache(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    return tmp_path_factory.mktemp("cache")
+
+
+def _cannot_write(result: subprocess.CompletedProcess[str], path: Path | str,
+                  reason: str) -> None:
+    assert result.returncode == 1, result.stderr
+    assert result.stderr.strip().splitlines()[-1] == f"rolecast: error: cannot write {path}: " \
+        f"{reason}", result.stderr
+    assert "internal error" not in result.stderr and "Traceback" not in result.stderr
+
+
+def test_compile_to_a_path_that_cannot_be_written(tmp_path: Path, cache: Path) -> None:
+    """Regression: each of these was `rolecast: internal error: OSError ...` (exit 70)."""
+    example = "examples/aluminium_frame.asm"
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    cases = [
+        (tmp_path, "it is a directory"),
+        (tmp_path / "missing" / "x.plan.json", f"no such directory: {tmp_path / 'missing'}"),
+        (blocker / "x.plan.json", f"{blocker} is not a directory"),
+    ]
+    for output, reason in cases:
+        _cannot_write(_rolecast("compile", example, "-o", str(output), cache=cache), output,
+                      reason)
+    if SYS.is_dir():
+        denied = SYS / "rolecast-test.plan.json"
+        _cannot_write(_rolecast("compile", example, "-o", str(denied), cache=cache), denied,
+                      "permission denied")
+
+
+@pytest.mark.skipif(os.geteuid() == 0 if hasattr(os, "geteuid") else True,
+                    reason="root writes into a read-only folder: sysfs stands in for it in the "
+                    "tests beside this one")
+def test_fmt_write_into_a_read_only_folder(tmp_path: Path, cache: Path) -> None:
+    folder = tmp_path / "ro"
+    folder.mkdir()
+    spec = folder / "messy.asm"
+    spec.write_text("part A{mass 1 kg}\n")
+    folder.chmod(0o555)
+    try:
+        _cannot_write(_rolecast("fmt", "--write", str(spec), cache=cache), spec,
+                      "permission denied")
+    finally:
+        folder.chmod(0o755)
+    assert spec.read_text() == "part A{mass 1 kg}\n"
+
+
+def test_model_human_and_run_log_that_cannot_be_written(tmp_path: Path, cache: Path) -> None:
+    sys.path.insert(0, str(ROOT / "tests"))
+    from exec_fixtures import frame_plan, write
+
+    _cannot_write(_rolecast("model", "human", "-o", str(tmp_path), cache=cache), tmp_path,
+                  "it is a directory")
+    missing = tmp_path / "missing" / "h.urdf"
+    _cannot_write(_rolecast("model", "human", "-o", str(missing), cache=cache), missing,
+                  f"no such directory: {missing.parent}")
+    write(frame_plan(), tmp_path / "frame.plan.json")
+    for log, reason in ((tmp_path, "it is a directory"),
+                        (tmp_path / "missing" / "x.log", "no such file or directory")):
+        _cannot_write(_rolecast("run", "frame.plan.json", "--headless", "--log", str(log),
+                                cache=cache, cwd=tmp_path), log, reason)
+    if SYS.is_dir():
+        denied = SYS / "rolecast-test.urdf"
+        _cannot_write(_rolecast("model", "human", "-o", str(denied), cache=cache), denied,
+                      "permission denied")
+        denied = SYS / "rolecast-test.log"
+        _cannot_write(_rolecast("run", "frame.plan.json", "--headless", "--log", str(denied),
+                                cache=cache, cwd=tmp_path), denied, "permission denied")
+
+
+def test_a_spec_from_standard_input_compiles_to_standard_output(tmp_path: Path,
+                                                                 cache: Path) -> None:
+    text = (ROOT / "examples" / "aluminium_frame.asm").read_text()
+    env = dict(os.environ, ROLECAST_CACHE_DIR=str(cache))
+    done = subprocess.run([sys.executable, "-m", "compiler.cli", "compile", "-"],
+                          cwd=ROOT / "examples", env=env, input=text, capture_output=True,
+                          text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    plan = json.loads(done.stdout)  # the plan alone on standard output
+    assert plan["format"] == "rolecast-plan" and plan["spec"]["path"] == "<stdin>"
+    assert "plan written to standard output" in done.stderr and "Timeline" in done.stderr
+    out = tmp_path / "frame.plan.json"
+    out.write_text(done.stdout)
+    assert _rolecast("verify", str(out), cache=cache).returncode == 0
+    to_stdout = _rolecast("compile", "examples/aluminium_frame.asm", "-o", "-", cache=cache)
+    assert to_stdout.returncode == 0 and json.loads(to_stdout.stdout)["tasks"]
+
+
+# -- saying what the solver proved, and why not more ---------------------------------------------
+
+
+def test_a_plan_not_proven_optimal_says_why(tmp_path: Path, cache: Path) -> None:
+    """Regression: motor_mount printed `NOT proven optimal, bound None, gap None` and nothing
+    more (the accumulated-fatigue iteration had not converged)."""
+    out = tmp_path / "motor.plan.json"
+    result = _rolecast("compile", "examples/motor_mount.asm", "-o", str(out), cache=cache)
+    assert result.returncode == 0, result.stderr
+    solver = json.loads(out.read_text())["solver"]
+    assert solver["status"] == "FEASIBLE" and not solver["converged"]
+    assert any("accumulated fatigue" in n and "not converged" in n for n in solver["notes"])
+    shown = " ".join(result.stdout.split())
+    assert "bound None" not in shown and "gap None" not in shown
+    assert "why: with accumulated fatigue" in shown and "no bound or gap is proven" in shown
+
+
+def test_astar_says_what_its_times_are(tmp_path: Path, cache: Path) -> None:
+    """Regression: `--solver astar` is cost only, yet printed a timeline and a makespan."""
+    out = tmp_path / "astar.plan.json"
+    result = _rolecast("compile", "examples/aluminium_frame.asm", "--solver", "astar", "-o",
+                       str(out), cache=cache)
+    assert result.returncode == 0, result.stderr
+    shown = " ".join(result.stdout.split())
+    assert "Timeline (0 to 180 s; a greedy list schedule, not optimised)" in shown
+    assert "makespan 180.0 s of a list schedule (astar" in shown
+    assert "why: A* minimises the cost only" in shown
+    notes = json.loads(out.read_text())["solver"]["notes"]
+    assert notes and "greedy list schedule" in notes[0]
+
+
+def test_costs_says_its_table_is_the_rested_one_under_accumulated_fatigue(cache: Path) -> None:
+    result = _rolecast("costs", "examples/motor_mount.asm", cache=cache)
+    assert result.returncode == 0, result.stderr
+    shown = " ".join(result.stdout.split())
+    assert "fatigue accumulated: each cost above is the task's with its agent rested" in shown
+    plain = _rolecast("costs", "examples/aluminium_frame.asm", cache=cache)
+    assert "fatigue accumulated" not in plain.stdout

@@ -67,6 +67,107 @@ def test_example_robot_data_panda_loads_with_its_package_meshes() -> None:
     assert model.default_tcp() == ("panda_hand_tcp",)
 
 
+def _example_robot_data() -> Path:
+    import cmeel
+
+    site = Path(cmeel.__file__).resolve().parent.parent
+    robots = site / "cmeel.prefix" / "share" / "example-robot-data" / "robots"
+    if not robots.is_dir():
+        pytest.skip("example-robot-data is not installed")
+    return robots
+
+
+@pytest.mark.parametrize(
+    ("urdf", "tcp", "joints"),
+    [
+        ("ur_description/urdf/ur5_robot.urdf", "tool0", 6),
+        ("ur_description/urdf/ur10_robot.urdf", "tool0", 6),
+        ("kinova_description/robots/kinova.urdf", "j2s6s200_end_effector", 6),
+        ("xarm_description/urdf/xarm7.urdf", "link_eef", 7),
+        ("panda_description/urdf/panda.urdf", "panda_hand_tcp", 7),
+        ("tiago_description/robots/tiago.urdf", "arm_tool_link", 8),
+        ("tiago_description/robots/tiago_no_hand.urdf", "arm_tool_link", 8),
+        ("baxter_description/urdf/baxter.urdf", "right_gripper", 7),
+    ],
+)
+def test_the_default_tcp_is_the_tool_frame_of_common_arms(urdf: str, tcp: str,
+                                                          joints: int) -> None:
+    """Regression: the last link was Kinova's `j2s6s200_link_finger_tip_2`, Tiago's
+    `hand_ring_flex_3_link`, Baxter's `r_gripper_r_finger_tip`: a fingertip, not the tool
+    frame (the rule is in docs/language.md)."""
+    path = _example_robot_data() / urdf
+    model = AgentModel(path.read_text(), "robot", str(path))
+    assert model.default_tcp() == (tcp,)
+    assert len(model.chain(tcp).joints) == joints  # the whole arm (Tiago: with its torso lift)
+
+
+def test_without_a_tool_name_the_default_tcp_is_where_the_arm_ends() -> None:
+    """The flange rule: the wrist is where the deepest links part ways (fingers); from its link
+    along fixed joints until they branch. Here: an arm, a wrist link with a camera and a
+    two-finger gripper, none with a tool-frame name."""
+    joint = ('<joint name="{n}" type="{t}"><parent link="{p}"/><child link="{c}"/>'
+             '<origin xyz="0 0 0.1"/><axis xyz="0 0 1"/>'
+             '<limit lower="-1" upper="1" effort="10" velocity="1"/></joint>')
+    links = ["base", "l1", "l2", "wrist", "mount", "camera", "finger_a", "finger_b"]
+    text = ('<robot name="r">' + "".join(f'<link name="{n}"/>' for n in links)
+            + joint.format(n="j1", t="revolute", p="base", c="l1")
+            + joint.format(n="j2", t="revolute", p="l1", c="l2")
+            + joint.format(n="j3", t="revolute", p="l2", c="wrist")
+            + joint.format(n="mount_fixed", t="fixed", p="wrist", c="mount")
+            + joint.format(n="camera_fixed", t="fixed", p="mount", c="camera")
+            + joint.format(n="fa", t="prismatic", p="mount", c="finger_a")
+            + joint.format(n="fb", t="prismatic", p="mount", c="finger_b") + "</robot>")
+    model = AgentModel(text, "robot")
+    assert model.default_tcp() == ("mount",)
+    assert [j.name for j in model.chain("mount").joints] == ["j1", "j2", "j3"]
+
+
+def test_check_says_which_tcp_it_took(tmp_path: Path) -> None:
+    """An outside arm by its absolute URDF path, no `tcp`: `check` names the frame the rule
+    took."""
+    import subprocess
+    import sys
+
+    urdf = _example_robot_data() / "kinova_description" / "robots" / "kinova.urdf"
+    spec = tmp_path / "kinova.asm"
+    spec.write_text(
+        f'robot kinova {{\n  urdf "{urdf}"\n  skills all\n  capacity 100\n}}\n\n'
+        "pose bench = (0.40, 0, 0.20)\n\npart A { mass 100 g }\npart B { mass 100 g }\n\n"
+        "agent arm : kinova { base (0, 0, 0) }\n\n"
+        "assembly AB {\n  feed A: pickup A at bench, place A at bench\n"
+        "  feed B: pickup B at bench, place B at bench\n"
+        "  join A, B -> AB {\n    task fix: place B at bench\n  }\n}\n", encoding="utf-8")
+    done = subprocess.run([sys.executable, "-m", "compiler.cli", "check", str(spec)],
+                          cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert "tcp             arm: j2s6s200_end_effector (the default rule)" in done.stdout
+
+
+def test_a_capacity_for_the_wrong_number_of_joints_is_an_error(tmp_path: Path) -> None:
+    """`capacity [..]` counts the joints from the base to the (first) tcp: 7 on the Panda."""
+    import subprocess
+    import sys
+
+    text = (ROOT / "examples" / "aluminium_frame.asm").read_text()
+    old = "agent cobot    : panda  { base (0, 0, 0) }"
+    new = "agent cobot    : panda  { base (0, 0, 0) capacity [100, 100, 100] }"
+    spec = tmp_path / "frame.asm"
+    spec.write_text(text.replace(old, new), encoding="utf-8")
+    line = text.split("\n").index(old) + 1
+    done = subprocess.run([sys.executable, "-m", "compiler.cli", "check", str(spec)],
+                          cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert done.returncode == 1
+    first = done.stderr.splitlines()[0]
+    assert first.startswith(f"{spec}:{line}:")
+    assert "agent 'cobot': capacity has 3 values, its arm has 7 joints" in first
+    right = spec.read_text().replace("capacity [100, 100, 100]", "capacity [100, 100, 100, "
+                                     "100, 100, 100, 100]")
+    spec.write_text(right, encoding="utf-8")
+    ok = subprocess.run([sys.executable, "-m", "compiler.cli", "check", str(spec)], cwd=ROOT,
+                        capture_output=True, text=True, timeout=120)
+    assert ok.returncode == 0, ok.stderr
+
+
 def test_our_robots_load_and_name_their_tool_frames() -> None:
     panda = AgentModel(read_urdf(ROOT / "robots" / "panda.urdf"), "robot")
     assert panda.default_tcp() == ("panda_hand_tcp",)

@@ -315,3 +315,89 @@ def test_makespan_first_on_an_instance_whose_cost_optimum_is_slow() -> None:
     assert fastest.makespan < cheapest.makespan
     assert fastest.cost >= cheapest.cost - 1e-6
     assert_valid(instance, fastest)
+
+
+def _slow_cost_optimum() -> Instance:
+    return generate(Params(parts=2, agents=2, rotations=5, feed_alternatives=0, together=0.0,
+                           infeasible=0.2, max_stages=1, seed=3, agent_types=None))
+
+
+def test_the_model_is_feasible_at_the_greedy_plans_makespan() -> None:
+    """Root cause of the INFEASIBLE answer the solver used to retry and then hide: at a horizon
+    of 13 ticks, the greedy plan's own makespan, CP-SAT (OR-Tools 9.15) proved the model
+    infeasible. Fixing the variables to the greedy plan one group at a time found no wrong
+    constraint; the reduction in tests/test_cpsat_bug.py is CP-SAT's bug (optional intervals with
+    an end variable). Built as start + fixed size, the same model is feasible, and 12 ticks (less
+    than the plan needs) is still proven infeasible."""
+    from compiler.solve import cpsat
+    from compiler.solve.schedule import greedy_schedule, makespan_ticks
+    from compiler.solve.scope import full_scope
+
+    instance = _slow_cost_optimum()
+    problem = build_problem(instance.graph, instance.costs)
+    dp = run_dp(problem)
+    scope = full_scope(problem)
+    chosen = dp.tree(problem)
+    fixed = {t: a for h in chosen for t, a in dp.own[h].agents.items()}
+    greedy = greedy_schedule(problem, chosen, scope.candidates, fixed)
+    span = makespan_ticks(problem, greedy)
+    assert span == 13
+
+    def status(horizon: int) -> str:
+        model, _ = cpsat._model(problem, scope, horizon, "weighted")
+        solver = cpsat._solver(1, 7, 10.0)
+        return str(solver.status_name(solver.solve(model.model)))
+
+    assert status(span) == "OPTIMAL"
+    assert status(span - 1) == "INFEASIBLE"
+    fastest = solve(instance.graph, instance.costs, objective=("makespan", "cost"),
+                    time_limit=20)
+    assert fastest.status == "OPTIMAL" and fastest.method.startswith("dp+cpsat")
+    assert fastest.makespan == pytest.approx(span * problem.tick)
+
+
+def test_a_greedy_plan_says_it_is_one() -> None:
+    """Regression: when CP-SAT gave no plan, the greedy list schedule came back as FEASIBLE
+    with nothing to tell it apart. Now its status is HEURISTIC, and the plan and the CLI say
+    why. (0.05 s is the least budget solve() gives CP-SAT; a 200-hyperarc model is not even
+    presolved by then.)"""
+    from compiler.report import solver_summary
+
+    instance = sized(200, 8, seed=1, agent_types=4)
+    solution = solve(instance.graph, instance.costs, time_limit=0.01)
+    assert solution.status == "HEURISTIC" and solution.method == "dp+list-schedule"
+    assert not solution.reproducible
+    (note,) = solution.notes
+    assert "no plan within the time limit" in note and "list schedule" in note
+    plan = build_plan(spec_for(instance), instance.graph, instance.costs, solution)
+    assert verify_plan(plan) == []
+    assert plan.solver.status == "HEURISTIC" and plan.solver.notes == [note]
+    shown = solver_summary(plan)
+    assert "HEURISTIC" in shown[0] and shown[1] == f"  why: {note}"
+
+
+def test_an_optimal_plan_that_is_not_reproducible_says_why(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    from compiler.solve import cpsat
+
+    instance = sized(60, 6, seed=5, agent_types=6)
+    monkeypatch.setattr(cpsat, "REPRODUCE_PASSES", ())
+    solution = solve(instance.graph, instance.costs, time_limit=20)
+    assert solution.status == "OPTIMAL" and not solution.reproducible
+    assert any("reproducible pass found no plan" in n for n in solution.notes)
+
+
+def test_the_reproducible_pass_finds_the_job_shops_optimum() -> None:
+    """Regression (Brandimarte's MK08, bench/brandimarte.py): the first pass proved the optimum,
+    then the reproducible pass, led astray by the greedy plan's hint, used every second left
+    and failed (`reproducible: false` at the time limit). Its searches now alternate with and
+    without the hint, each stopped by deterministic work, and the pass has a bounded share."""
+    from bench.brandimarte import MK08_OPTIMUM, fjsp_instance
+
+    instance = fjsp_instance()
+    solution = solve(instance.graph, instance.costs, time_limit=60)
+    assert solution.status == "OPTIMAL"
+    assert solution.makespan == MK08_OPTIMUM + 1  # the job shop's optimum, then the 1 s join
+    assert solution.reproducible and "reproducible pass" in solution.method
+    assert solution.notes == []

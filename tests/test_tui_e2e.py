@@ -131,6 +131,44 @@ def test_a_killed_run_resumes_with_nothing_lost_or_twice(terminal: Terminal,
     assert sum(e["type"] == "end" for e in events) == 1
 
 
+def _header_time(screen: str) -> float:
+    """The simulated time the dashboard's header shows (`t =   14.4 s`)."""
+    import re
+
+    found = re.search(r"t =\s+([0-9.]+) s", screen)
+    assert found, screen
+    return float(found.group(1))
+
+
+def test_quit_mid_run_keeps_what_the_dashboard_showed(terminal: Terminal,
+                                                     tmp_path: Path) -> None:
+    """Regression: the header said t = 14.4 s, `q` printed `0/9 tasks, t = 0.0 s` and a resume
+    started again at 0.0 s. Now the log keeps the clock, and the resume goes on from it."""
+    write(frame_plan(), tmp_path / "frame.plan.json")
+    terminal.start(["frame.plan.json", "--speed", "2"])
+    terminal.wait_for("feed_SP", timeout=20)
+    deadline = time.monotonic() + 30
+    while _header_time(terminal.screen()) < 6.0 and time.monotonic() < deadline:
+        time.sleep(0.2)
+    terminal.keys("space")  # paused: the header holds still while it is read
+    time.sleep(0.5)
+    shown = _header_time(terminal.screen())
+    assert 6.0 <= shown < 30.0  # feed_SP (0-30 s) is still running
+    terminal.keys("q")
+    out = terminal.wait_for("EXIT=0")
+    assert f"t = {shown:.1f} s, stopped" in out, out
+    events = _events(tmp_path / "frame.plan.log")
+    assert events[-1]["type"] == "stop" and round(float(events[-1]["t"]), 1) == shown
+
+    terminal.start(["frame.plan.json", "--resume", "--speed", "2"], name="again")
+    screen = terminal.wait_for("feed_SP", name="again")
+    assert _header_time(screen) >= shown
+    terminal.keys("space", name="again")
+    terminal.keys("q", name="again")
+    out = terminal.wait_for("EXIT=0", name="again")
+    assert f"simulated time {shown:.1f} s" in out, out
+
+
 def test_a_log_of_another_plan_is_refused(terminal: Terminal, tmp_path: Path) -> None:
     write(frame_plan(), tmp_path / "frame.plan.json")
     other = frame_plan()

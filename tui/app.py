@@ -23,7 +23,7 @@ from textual.screen import Screen
 from textual.widgets import Footer, TabbedContent, TabPane
 
 from compiler.execute import ActionError, Event, Session, Status, WorkerSim
-from compiler.plan_view import PlanDataError, SolverReplan, read_plan_data
+from compiler.plan_view import PlanDataError, SolverReplan, read_plan_data, solver_notes
 from compiler.runlog import LogExists, RunLogError, RunStart, default_log_path, open_run
 from tui.screens import CompileScreen, WhatIfScreen
 from tui.widgets import (
@@ -454,8 +454,10 @@ def _compile_job(spec: Path, plan_path: Path, log_path: Path, resume: bool, sim:
         except WriteError as error:
             raise RunLogError(str(error)) from None
         data = json.loads(plan.to_json())
-        return open_run(data, plan_path=str(plan_path), log_path=log_path, resume=resume,
-                        sim=sim, seed=seed, replan=SolverReplan(data))
+        start = open_run(data, plan_path=str(plan_path), log_path=log_path, resume=resume,
+                         sim=sim, seed=seed, replan=SolverReplan(data))
+        start.notes.extend(solver_notes(data))
+        return start
 
     return job
 
@@ -502,6 +504,7 @@ def run_command(target: str, *, speed: float = 1.0, manual: bool = False, log: s
                                   "again)")
             start = open_run(data, plan_path=str(plan_path), log_path=log_path, resume=resume,
                              sim=sim, seed=seed, replan=SolverReplan(data))
+            start.notes.extend(solver_notes(data))
             app = make_app(start=start, speed=speed, target=target)
     except (PlanDataError, RunLogError) as error:
         print(f"rolecast: error: {error}", file=sys.stderr)
@@ -540,8 +543,12 @@ def _check_spec(path: Path, target: str) -> None:
         spec = load_spec(path)
     except SpecError as error:
         raise _SpecProblem(render_all(error)) from None
-    if not spec.assembly.name:
-        raise _SpecProblem(f"{target}: error: no assembly to compile (a module)")
+    from compiler.diagnostics import NotAnAssembly, require_assembly
+
+    try:
+        require_assembly(spec, target)
+    except NotAnAssembly as error:
+        raise _SpecProblem(str(error)) from None
 
 
 def _quit_on_signals(app: RolecastApp) -> None:

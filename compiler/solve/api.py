@@ -213,8 +213,11 @@ def solve(
     table = costs
     keys: list[tuple[tuple[str, tuple[str, ...]], ...]] = []
     measured: list[Solution] = []
+    repeatable = True
+    """every round's solve was reproducible, so the best of the rounds is too"""
     for iteration in range(1, max_iterations + 1):
         found = once(table, max(limit - (time.perf_counter() - started), 0.1))
+        repeatable = repeatable and found.reproducible
         sequence = found.sequences()
         key = tuple(sorted((a, tuple(ts)) for a, ts in sequence.items()))
         if keys and keys[-1] == key:
@@ -246,7 +249,7 @@ def solve(
            "bounded, so no bound or gap is proven")
     return best.model_copy(update={
         "fatigue": "accumulated", "iterations": len(keys), "converged": False,
-        "wall_s": time.perf_counter() - started, "notes": [why],
+        "wall_s": time.perf_counter() - started, "notes": [why], "reproducible": repeatable,
     })
 
 

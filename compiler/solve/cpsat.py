@@ -16,11 +16,15 @@ Determinism: CP-SAT's parallel search is not deterministic; which of several opt
 returns depends on thread timing. So it runs twice. The first pass, the plain parallel portfolio
 (`num_workers` explicit, a fixed seed), proves the optimal value fast. The second builds the same
 model with the objective fixed at that value, a feasibility problem, and solves it along a path
-that depends on the input alone: one worker under a deterministic-time budget, then CP-SAT's
-interleaved parallel loop with a fixed batch size (whose answer does not depend on the number of
-workers either). The answer is then left-shifted (schedule.left_shift). Same input, same plan,
-whenever the first pass proves optimality and the second ends before the time limit; otherwise
-the plan says `reproducible: false`.
+that depends on the input alone: a few one-worker searches, each stopped by a deterministic-time
+budget, within a bounded share of the time limit (REPRODUCE_SHARE). The answer is then
+left-shifted (schedule.left_shift). Same input, same plan, whenever the first pass proves
+optimality and the second finds the plan within its share; otherwise the plan says
+`reproducible: false`, and its notes say why.
+
+A plan CP-SAT did not give (no answer in time; or INFEASIBLE on a model the greedy plan solves,
+which only a bug can cause) is the greedy plan, with status HEURISTIC and the reason in its notes:
+never passed off as the solver's.
 """
 
 from __future__ import annotations
@@ -329,17 +333,39 @@ def _add_shared_capacity(m: AllocationModel) -> None:
     No-overlap per agent with optional intervals does not see that two identical cobots share
     one queue of work; this cumulative does, and gives CP-SAT the load bound it needs to prove a
     makespan (measured: without it the bound stalls far below the load of the busiest pair).
-    It reuses the (task, agent) intervals: exactly one of a task's is present when its hyperarc
-    is chosen, none when it is not, so the cumulative holds exactly what the agents do.
+    One interval per task, whatever agent does it, is what makes the bound strong (one optional
+    interval per agent instead left 11-19 % gaps on the 200-hyperarc pairs of bench/). Built so
+    that CP-SAT 9.15's bug (_add_task_variables) cannot bite: a task of one duration on all its
+    agents gets start + that size; a task of a hyperarc that must be chosen gets its length as a
+    variable (a mandatory interval may end on a variable); only a task of an optional hyperarc
+    whose agents differ in duration enters through its per-agent intervals, exactly one of which
+    is present when its hyperarc is chosen.
     """
-    v = m.vars
+    v, graph = m.vars, m.problem.graph
     sets = {frozenset(c) for c in m.scope.candidates.values() if len(c) > 1}
     for agents in sorted(sets, key=lambda s: sorted(s)):
         members = [t for t, c in m.scope.candidates.items()
                    if set(c) <= agents and t not in m.problem.pinned]
         if len(members) <= len(agents):
             continue
-        intervals = [interval for task in members for interval in v.does[task]]
+        intervals: list[cp_model.IntervalVar] = []
+        for task in members:
+            arc = graph.tasks[task].hyperarc
+            lengths = {m.problem.options[task][a].ticks for a in m.scope.candidates[task]}
+            mandatory = arc in m.scope.mandatory
+            if len(lengths) == 1:
+                size = lengths.pop()
+                intervals.append(
+                    m.model.new_fixed_size_interval_var(v.start[task], size, f"share[{task}]")
+                    if mandatory else m.model.new_optional_fixed_size_interval_var(
+                        v.start[task], size, v.chosen[arc], f"share[{task}]"))
+            elif mandatory:
+                length = m.model.new_int_var(min(lengths), max(lengths), f"length[{task}]")
+                m.model.add(length == v.end[task] - v.start[task])
+                intervals.append(m.model.new_interval_var(v.start[task], length, v.end[task],
+                                                          f"share[{task}]"))
+            else:
+                intervals.extend(v.does[task])
         m.model.add_cumulative(intervals, [1] * len(intervals), len(agents))
 
 
