@@ -379,7 +379,12 @@ def cmd_model_human(args: argparse.Namespace) -> int:
 
 
 class _Parser(argparse.ArgumentParser):
-    """argparse with the one error prefix: `rolecast: error:` whichever subcommand erred."""
+    """argparse with the one error prefix: `rolecast: error:` whichever subcommand erred, and
+    subcommands (at every depth: `model human`, `cache clear`) that take --debug too."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self.register("action", "parsers", _SubParsers)
 
     def error(self, message: str) -> NoReturn:
         self.print_usage(sys.stderr)
@@ -404,7 +409,6 @@ def _parser() -> argparse.ArgumentParser:
         epilog="exit status: 0 success; 1 an invalid spec, no feasible plan or a file that "
         "cannot be written; 2 wrong command-line use; 70 a bug in rolecast",
     )
-    parser.register("action", "parsers", _SubParsers)
     parser.add_argument("--version", action="version", version=f"rolecast {__version__}")
     parser.add_argument("--debug", action="store_true", help="show tracebacks of internal errors")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")

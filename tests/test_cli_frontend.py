@@ -200,6 +200,8 @@ def test_debug_is_accepted_after_the_subcommand() -> None:
     result = rolecast("check", "--debug", EXAMPLE)
     assert result.returncode == 0, result.stderr
     assert result.stdout.startswith(f"{EXAMPLE}: ok")
+    nested = rolecast("model", "human", "--debug")
+    assert nested.returncode == 0 and nested.stdout.startswith("<?xml"), nested.stderr
 
 
 def test_a_spec_from_standard_input(tmp_path: Path) -> None:
@@ -391,3 +393,23 @@ def test_run_headless_prints_events_as_json_lines_and_resumes(tmp_path: Path) ->
     assert resumed.returncode == 0 and resumed.stdout == ""  # nothing left to happen
     manual = rolecast("run", "frame.plan.json", "--headless", "--manual", cwd=tmp_path)
     assert manual.returncode == 2 and "--manual needs the dashboard" in manual.stderr
+
+
+def test_a_run_says_when_its_plan_is_not_the_solvers(tmp_path: Path) -> None:
+    """A HEURISTIC plan (or any plan with notes) says so where it runs, dashboard or not."""
+    sys.path.insert(0, str(ROOT / "tests"))
+    from exec_fixtures import frame_plan, write
+
+    from compiler.plan_view import solver_notes
+
+    data = frame_plan()
+    data["solver"].update(status="HEURISTIC", notes=["CP-SAT found no plan within the time "
+                                                     "limit (0.05 s)"])
+    write(data, tmp_path / "frame.plan.json")
+    (said,) = solver_notes(data)
+    assert said == ("the plan is HEURISTIC (not the solver's plan): CP-SAT found no plan within "
+                    "the time limit (0.05 s)")
+    result = rolecast("run", "frame.plan.json", "--headless", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert f"rolecast run: {said}" in result.stderr
+    assert solver_notes(frame_plan()) == []
