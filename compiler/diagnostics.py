@@ -12,7 +12,7 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from typing import Literal
 
-from compiler.spec import Span
+from compiler.spec import Span, Spec
 
 Severity = Literal["error", "warning"]
 
@@ -199,3 +199,17 @@ def render_warnings(warnings: Sequence[Diagnostic], sources: dict[str, str]) -> 
     if len(warnings) > MAX_SHOWN:
         parts.append(f"... and {_count(len(warnings) - MAX_SHOWN, 'more warning')}")
     return "\n".join(parts)
+
+
+class NotAnAssembly(Exception):
+    """A spec with no assembly of its own (a module, or an empty file): nothing to compile, draw
+    or run. Not a SpecError: no line is wrong, the file is simply a library of types."""
+
+    def __init__(self, path: str) -> None:
+        super().__init__(f"{path}: error: no assembly to compile (a module)")
+
+
+def require_assembly(spec: Spec, path: str) -> None:
+    """Raise NotAnAssembly for a module; `path` is how the user named the file."""
+    if not spec.assembly.name:
+        raise NotAnAssembly(path)

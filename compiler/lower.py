@@ -193,8 +193,9 @@ class _Loader:
         self._loaded: set[Path] = set()
 
     def load(self, path: Path, display: str, stack: tuple[Path, ...], at: Span | None,
-             name: str = "") -> None:
-        """Read, parse and follow the imports of one file (`at`: the import naming it)."""
+             name: str = "", data: bytes | None = None) -> None:
+        """Read, parse and follow the imports of one file (`at`: the import naming it; `data`:
+        its bytes when they come from standard input)."""
         resolved = real_path(path)
         if at is not None and not any(_within(resolved, root) for root in self.roots):
             self.refuse(name, resolved, at)  # checked on the very path that would be read
@@ -208,7 +209,8 @@ class _Loader:
         if resolved in self._loaded:
             return
         try:
-            data = read_bytes(resolved, limit=SPEC_LIMIT, what="a spec")
+            if data is None:
+                data = read_bytes(resolved, limit=SPEC_LIMIT, what="a spec")
         except ReadError as exc:
             if at is None:
                 raise
@@ -998,19 +1000,44 @@ def lower_modules(modules: list[_Module], errors: Collector) -> Spec:
     return _Lowerer(errors, modules).lower()
 
 
+STDIN = "-"
+"""The spec path that means standard input (read once; imports are found from the cwd)."""
+STDIN_NAME = "<stdin>"
+"""How diagnostics name standard input: `<stdin>:L:C: error: ...`."""
+_stdin: list[bytes] = []
+
+
+def stdin_bytes() -> bytes:
+    """Standard input, read on first use and kept: every stage that loads `-` sees one text."""
+    if not _stdin:
+        import sys
+
+        _stdin.append(sys.stdin.buffer.read(SPEC_LIMIT + 1))
+    return _stdin[0]
+
+
 def load_spec(
     path: str | os.PathLike[str], include: Iterable[str | os.PathLike[str]] = ()
 ) -> Spec:
     """Parse, import, lower and check a spec file; raise SpecError with every error found.
 
-    Imports are read only from the spec's folder and below, the shipped specs, and the folders
-    in `include` (the command line's --include), after every symbolic link is resolved.
+    `-` is standard input, named `<stdin>` in diagnostics and in the plan; its imports are found
+    from the current folder. Imports are read only from the spec's folder and below, the shipped
+    specs, and the folders in `include` (the command line's --include), after every symbolic
+    link is resolved.
     """
     errors = Collector()
     display = os.fspath(path)
+    data = None
+    if display == STDIN:
+        display, data = STDIN_NAME, stdin_bytes()
+        if len(data) > SPEC_LIMIT:
+            span = Span(file=display, line=1, column=1, end_line=1, end_column=2)
+            raise SpecError([Diagnostic(span, f"cannot read the spec: more than {SPEC_LIMIT} "
+                                        "bytes")])
     loader = _Loader(errors, import_roots(Path(display), include))
     try:
-        loader.load(Path(display), display, (), None)
+        loader.load(Path(display), display, (), None, data=data)
     except ReadError as exc:
         if exc.reason == "no such file":
             raise FileNotFoundError(f"{display}: no such file") from None

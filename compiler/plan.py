@@ -3,7 +3,9 @@
 The keys of plan.md are kept exactly; this module adds only keys, never renames:
 - `goal` and `nodes` (every node with its parts and its alternatives) and, per hyperarc, `kind`,
   `stages` (a list of stages, a stage a list of groups, a group the tasks that start together),
-  `reason` (why `cost` is null) and `subtree_cost` (the cheapest plan for its node through it).
+  `reason` (why `cost` is null) and `subtree_cost` (the least cost of making its node by this
+  hyperarc: its own tasks at their least cost plus each child made at its least cost; the
+  "through it" column of `rolecast compile`).
   With them a plan carries its whole AND/OR graph, so `verify_plan` can recheck every constraint
   and the objective without the spec, the cost stage or the solver.
 - per task, `pinned` (done or running when the plan was made, so its times are history, not the
@@ -12,7 +14,9 @@ The keys of plan.md are kept exactly; this module adds only keys, never renames:
   effort limit, which only the URDF knows.
 - in `solver`, every level of the objective with its own bound, gap and proof, and what makes the
   plan reproducible (workers, seed, resolutions); `converged_reason` when, with accumulated
-  fatigue, the plan and its recomputed costs may not agree.
+  fatigue, the plan and its recomputed costs may not agree; `notes`, why the plan is less than a
+  proven, reproducible optimum; and the status `HEURISTIC` beside plan.md's two, for a plan that
+  is the greedy list schedule CP-SAT's failure left (notes say which failure).
 - what the physical checks of `rolecast verify` (compiler/verify_physics.py) need to recompute
   every finite cost without the spec: `poses` (world position, and orientation when the pose has
   one), `physics` (the effort model, gravity and the sampling of eq. 2) and, per agent, `base`,
@@ -193,7 +197,8 @@ class PlanLevel(_Model):
 
 class PlanSolver(_Model):
     name: Literal["cpsat", "astar"]
-    status: Literal["OPTIMAL", "FEASIBLE"]
+    status: Literal["OPTIMAL", "FEASIBLE", "HEURISTIC"]
+    """HEURISTIC: not the solver's plan but the greedy list schedule it fell back on (notes)."""
     bound: float | None
     """Bound on the first level of the objective."""
     gap: float | None
@@ -212,6 +217,8 @@ class PlanSolver(_Model):
     converged_reason: str | None = None
     """Why the plan and its recomputed costs may not agree (accumulated fatigue, converged
     false)."""
+    notes: list[str] = []
+    """Why the plan is less than proven optimal and reproducible, in words (empty: it is both)."""
 
 
 class Plan(_Model):
@@ -307,6 +314,7 @@ def build_plan(spec: Spec, graph: AndOrGraph, costs: CostTable, solution: Soluti
             time_resolution=solution.time_resolution, cost_resolution=solution.cost_resolution,
             fatigue=solution.fatigue, iterations=solution.iterations,
             converged=solution.converged, converged_reason=solution.converged_reason,
+            notes=list(solution.notes),
         ),
         poses=[PlanPose(name=name, position=list(pose.placement.position),
                         rpy=list(pose.placement.rpy) if pose.oriented else None)

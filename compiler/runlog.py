@@ -261,6 +261,8 @@ class RunLog:
         """A new log, locked; refuses (LogExists) when a file is there, unless it is an empty
         log (0 bytes: a run killed before its first line), which is taken over."""
         target = Path(path)
+        if target.is_dir():
+            raise RunLogError(f"cannot write {target}: it is a directory")
         handle: IO[bytes]
         try:
             handle = open(target, "xb")
@@ -268,6 +270,9 @@ class RunLog:
             if log_in_the_way(target):
                 raise LogExists(_exists_message(target)) from None
             handle = _open_regular(target)
+        except OSError as error:  # a folder missing or not writable: the user's to fix
+            raise RunLogError(f"cannot write {target}: "
+                              f"{(error.strerror or str(error)).lower()}") from None
         _lock(handle, target)
         if os.fstat(handle.fileno()).st_size:  # filled by another run before our lock
             handle.close()

@@ -263,7 +263,10 @@ def test_a_plan_that_is_not_a_regular_file_is_refused_in_one_line(
         plan.symlink_to(plan)
     else:
         plan.symlink_to("/dev/" + kind.split("-")[1])
-    args = [command, str(plan)] + (["--log", str(tmp_path / "x.log")] if command == "run" else [])
+    # without a terminal `run` refuses to open its dashboard: --headless reads the plan the
+    # same way (compiler.plan_view.read_plan_data) and runs it without one
+    args = [command, str(plan)] + (["--headless", "--log", str(tmp_path / "x.log")]
+                                   if command == "run" else [])
     result = rolecast(*args, cwd=tmp_path, cache=tmp_path / "c")
     if command == "run" and kind in ("fifo", "dev-zero", "dev-urandom", "link-loop"):
         # `rolecast run` says a path that is not a regular file is no plan file to run
@@ -293,5 +296,6 @@ def test_a_run_log_that_is_not_a_regular_file_is_refused(
         os.mkfifo(log)
     else:
         log.symlink_to("/dev/zero")
-    result = rolecast("run", str(plan), "--resume", cwd=tmp_path, cache=tmp_path / "c")
+    result = rolecast("run", str(plan), "--headless", "--resume", cwd=tmp_path,
+                      cache=tmp_path / "c")
     assert_clean_refusal(result, "not a regular file")

@@ -222,7 +222,7 @@ def test_run_refuses_a_tampered_plan_with_the_verifiers_diagnostics(
     plan = tmp_path / "tampered.plan.json"
     plan.write_text(json.dumps(data))
     verified = rolecast("verify", str(plan))
-    ran = rolecast("run", str(plan), "--log", str(tmp_path / "run.log"))
+    ran = rolecast("run", str(plan), "--headless", "--log", str(tmp_path / "run.log"))
     assert ran.returncode == 1, ran.stderr
     assert "Traceback" not in ran.stderr and "internal error" not in ran.stderr
     assert subject in ran.stderr
@@ -238,7 +238,7 @@ def test_an_unknown_key_is_refused_before_the_run_starts(frame: dict[str, Any],
     data["solver"]["colour"] = "red"
     plan = tmp_path / "tampered.plan.json"
     plan.write_text(json.dumps(data))
-    ran = rolecast("run", str(plan), "--log", str(tmp_path / "run.log"))
+    ran = rolecast("run", str(plan), "--headless", "--log", str(tmp_path / "run.log"))
     assert ran.returncode == 1 and "solver.colour" in ran.stderr, ran.stderr
     assert not (tmp_path / "run.log").exists()
 

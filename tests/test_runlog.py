@@ -222,7 +222,7 @@ def test_the_command_refuses_a_second_run_on_a_locked_log_in_one_line(
     with open(log, "rb") as held:
         fcntl.flock(held.fileno(), fcntl.LOCK_EX)  # as a running `rolecast run` holds it
         result = subprocess.run([sys.executable, "-m", "compiler.cli", "run", str(plan),
-                                 "--log", str(log), "--resume"], capture_output=True,
+                                 "--headless", "--log", str(log), "--resume"], capture_output=True,
                                 text=True, timeout=120, cwd=tmp_path)
     assert result.returncode == 1
     assert result.stderr.strip().count("\n") == 0, result.stderr

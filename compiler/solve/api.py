@@ -102,8 +102,10 @@ class ObjectiveLevel(_Model):
 
 class Solution(_Model):
     solver: Literal["cpsat", "astar"]
-    status: Literal["OPTIMAL", "FEASIBLE"]
-    """OPTIMAL: every level of the objective is proven optimal."""
+    status: Literal["OPTIMAL", "FEASIBLE", "HEURISTIC"]
+    """OPTIMAL: every level of the objective is proven optimal. FEASIBLE: a plan, not proven
+    optimal (`notes` says why). HEURISTIC: CP-SAT gave no plan; this is the greedy list schedule
+    of the DP's cost-optimal tree (`notes` says why), its makespan not optimised."""
     method: str
     chosen: list[str]
     """The chosen hyperarcs, in the graph's order."""
@@ -133,6 +135,8 @@ class Solution(_Model):
     """With accumulated fatigue and converged False: why the plan and its costs may not agree."""
     time_resolution: float
     cost_resolution: float = COST_RESOLUTION
+    notes: list[str] = []
+    """Why the plan is less than proven optimal and reproducible, in words (empty: it is both)."""
 
     @property
     def bound(self) -> float | None:
@@ -180,12 +184,15 @@ def solve(
     deterministic: bool = True,
     use_dp: bool = True,
     max_iterations: int = 8,
+    work_limit: float | None = None,
 ) -> Solution:
     """Choose alternatives, agents and start times; keyword arguments override `settings`.
 
     pinned: tasks done or running, (agent, start, end), kept as they are; forbidden: (task, agent)
     pairs never to use (a worker rejected the task); release_time: nothing new starts before it.
     use_dp=False solves the plain CP-SAT model without the DP's help (for cross-checks).
+    work_limit bounds CP-SAT's main search in its deterministic work units too, so that where a
+    search cut short stops depends on the input, not on the machine's load.
     Raises NoFeasiblePlan (with explanations), ValueError for inconsistent pins.
     """
     order = tuple(objective or (settings.objective if settings else ("cost", "makespan")))
@@ -214,7 +221,8 @@ def solve(
         else:
             left = max(budget - (time.perf_counter() - begun), 0.05)
             raw = solve_cpsat(problem, dp, _full(order), time_limit=left, workers=workers,
-                              seed=rng, deterministic=deterministic, use_dp=use_dp)
+                              seed=rng, deterministic=deterministic, use_dp=use_dp,
+                              work_limit=work_limit)
         found = _solution(problem, dp, raw, order, name, workers, rng)
         return found.model_copy(update={"wall_s": time.perf_counter() - begun})
 
@@ -227,8 +235,11 @@ def solve(
     keys: list[tuple[tuple[str, tuple[tuple[str, int, int], ...]], ...]] = []
     measured: list[Solution] = []
     reason: str | None = None
+    repeatable = True
+    """every round's solve was reproducible, so the best of the rounds is too"""
     for iteration in range(1, max_iterations + 1):
         found = once(table, max(limit - (time.perf_counter() - started), 0.1))
+        repeatable = repeatable and found.reproducible
         key = found.schedule_key()
         if keys and keys[-1] == key:
             # The solver's answer to the costs of the plan it was given is that plan: its costs
@@ -261,9 +272,13 @@ def solve(
         )])
     rank = {"cost": lambda s: s.cost, "makespan": lambda s: s.makespan}
     best = min(measured, key=lambda s: tuple(rank[o](s) for o in order))
+    why = (f"with accumulated fatigue the costs depend on the plan, and the rounds of solving and "
+           f"recomputing them did not converge: {reason}; no solver bounded these recomputed "
+           "costs, so no bound or gap is proven")
     return best.model_copy(update={
         "fatigue": "accumulated", "iterations": len(keys), "converged": False,
         "converged_reason": reason, "wall_s": time.perf_counter() - started,
+        "notes": [why], "reproducible": repeatable,
     })
 
 
@@ -322,9 +337,13 @@ def _solution(
             blocked[arc_name] = "; ".join(d.message for d in dp.own[arc_name].blocked)
         elif dp.arc_cost.get(arc_name) is None:
             blocked[arc_name] = "a child cannot be made, or the choice would discard done work"
+    if raw.status == "HEURISTIC":
+        status: Literal["OPTIMAL", "FEASIBLE", "HEURISTIC"] = "HEURISTIC"
+    else:
+        status = "OPTIMAL" if all(lv.optimal for lv in levels) else "FEASIBLE"
     return Solution(
         solver="astar" if name == "astar" else "cpsat",
-        status="OPTIMAL" if all(lv.optimal for lv in levels) else "FEASIBLE",
+        status=status,
         method=raw.method,
         chosen=[a for a in graph.hyperarcs if a in chosen],
         assignment=assignment,
@@ -342,6 +361,7 @@ def _solution(
         subtree_cost={a: dp.arc_cost.get(a) for a in graph.hyperarcs},
         blocked=blocked,
         time_resolution=problem.tick,
+        notes=list(raw.notes),
     )
 
 
