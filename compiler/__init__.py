@@ -16,13 +16,13 @@ __version__ = "0.1.0"
 _EXPORTS = {
     "AndOrGraph": "compiler.graph",
     "build_graph": "compiler.graph",
-    "Diagnostic": "compiler.diagnostics",
-    "SpecError": "compiler.diagnostics",
+    "Diagnostic": "compiler.base.diagnostics",
+    "SpecError": "compiler.base.diagnostics",
     "load_spec": "compiler.lower",
 }
 
 if TYPE_CHECKING:
-    from compiler.diagnostics import Diagnostic, SpecError
+    from compiler.base.diagnostics import Diagnostic, SpecError
     from compiler.graph import AndOrGraph, build_graph
     from compiler.lower import load_spec
 

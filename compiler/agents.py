@@ -16,8 +16,8 @@ from functools import lru_cache
 import numpy as np
 import pinocchio as pin
 
+from compiler.base.diagnostics import Collector
 from compiler.dexterity import ReachProblem, ReachResult, TcpReach
-from compiler.diagnostics import Collector
 from compiler.ik import PlacoPairIK
 from compiler.kinematics import AgentKind, AgentModel, ModelError, read_urdf, transform
 from compiler.spec import Agent, Spec, Vec3

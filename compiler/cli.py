@@ -19,8 +19,8 @@ from pathlib import Path
 from typing import Any, NoReturn, cast
 
 from compiler import __version__
-from compiler.atomic import WriteError
-from compiler.diagnostics import NotAnAssembly, SpecError, render_all
+from compiler.base.atomic import WriteError
+from compiler.base.diagnostics import NotAnAssembly, SpecError, render_all
 
 EXIT_OK, EXIT_INVALID, EXIT_USAGE, EXIT_BUG = 0, 1, 2, 70
 STDIN = "-"
@@ -41,7 +41,7 @@ def _print_spec_error(error: SpecError) -> None:
 
 def _print_warnings(spec: object) -> None:
     """A spec's warnings (bidirectional controls...), rendered as its errors would be."""
-    from compiler.diagnostics import Diagnostic, render_warnings
+    from compiler.base.diagnostics import Diagnostic, render_warnings
 
     warnings = getattr(spec, "warnings", ())
     if warnings:
@@ -65,8 +65,8 @@ def _shown(path: str) -> str:
 
 
 def require_assembly(spec: object, path: str) -> None:
-    from compiler.diagnostics import require_assembly as require
     from compiler.spec import Spec
+    from compiler.spec import require_assembly as require
 
     assert isinstance(spec, Spec)
     require(spec, _shown(path))
@@ -129,10 +129,10 @@ def cmd_graph(args: argparse.Namespace) -> int:
 
 
 def cmd_fmt(args: argparse.Namespace) -> int:
+    from compiler.base.safe_read import SPEC_LIMIT, ReadError, read_bytes
     from compiler.fmt import format_text
     from compiler.lower import STDIN_NAME, stdin_bytes
     from compiler.parse import _decode
-    from compiler.safe_read import SPEC_LIMIT, ReadError, read_bytes
 
     check_spec_path(args.spec)
     if args.spec == STDIN and args.write:
@@ -157,7 +157,7 @@ def cmd_fmt(args: argparse.Namespace) -> int:
             return EXIT_INVALID
         return EXIT_OK
     if args.write:
-        from compiler.atomic import write_text_atomic
+        from compiler.base.atomic import write_text_atomic
 
         write_text_atomic(path, formatted)
         return EXIT_OK
@@ -257,7 +257,7 @@ def cmd_costs(args: argparse.Namespace) -> int:
 def cmd_compile(args: argparse.Namespace) -> int:
     from rich.console import Console
 
-    from compiler.atomic import check_writable
+    from compiler.base.atomic import check_writable
     from compiler.lower import load_spec
     from compiler.pipeline import compile_spec, default_plan_path
     from compiler.plan import write_plan

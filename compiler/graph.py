@@ -15,7 +15,7 @@ from __future__ import annotations
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 
-from compiler.diagnostics import Collector, did_you_mean
+from compiler.base.diagnostics import Collector, did_you_mean
 from compiler.spec import Join, Span, Spec, Task, TaskStep, TogetherStep
 
 Group = tuple[str, ...]

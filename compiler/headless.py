@@ -59,8 +59,8 @@ def run_headless(target: str, *, log: str | None = None, resume: bool = False,
             raise LogExists(f"{log_path} exists: pass --resume to continue that run, "
                             "or remove the file to start again")
         if is_spec:
-            from compiler.diagnostics import require_assembly
             from compiler.lower import load_spec
+            from compiler.spec import require_assembly
 
             require_assembly(load_spec(path, include), target)
         data = _plan_data(path, plan_path, resume, include)

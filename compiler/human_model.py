@@ -502,7 +502,7 @@ def human_urdf(height: float = 1.75, mass: float = 75.0) -> str:
 
 def write_human_urdf(path: str, height: float, mass: float) -> None:
     """Write the model so that a reader sees the old file or the new one, never half of either."""
-    from compiler.atomic import write_text_atomic
+    from compiler.base.atomic import write_text_atomic
 
     write_text_atomic(path, human_urdf(height, mass))
 
@@ -519,7 +519,7 @@ def model_human_command(height: float, mass: float, output: str | None) -> int:
         return 0
     try:
         write_human_urdf(output, height, mass)
-    except OSError as error:  # compiler.atomic.WriteError says which file and why
+    except OSError as error:  # compiler.base.atomic.WriteError says which file and why
         reason = str(error) if error.strerror is None else (
             f"cannot write {output}: {error.strerror.lower()}")
         print(f"rolecast: error: {reason}", file=sys.stderr)

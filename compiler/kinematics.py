@@ -80,9 +80,9 @@ class ModelError(Exception):
 def read_urdf(path: str | Path) -> str:
     """The text of a URDF file, with a ModelError instead of an OSError.
 
-    Read as every input is (compiler.safe_read): a regular file of bounded size, so a FIFO,
+    Read as every input is (compiler.base.safe_read): a regular file of bounded size, so a FIFO,
     a device or a loop of symbolic links is an error that says so, never a hang."""
-    from compiler.safe_read import URDF_LIMIT, ReadError, read_text
+    from compiler.base.safe_read import URDF_LIMIT, ReadError, read_text
 
     file = Path(path)
     if not os.path.lexists(file):

@@ -18,14 +18,15 @@ from typing import Any
 
 from lark import Token, Tree
 
-from compiler.diagnostics import Collector, Diagnostic, SpecError, did_you_mean
+from compiler.base.defaults import HUMAN_LIFT_LIMIT
+from compiler.base.diagnostics import Collector, Diagnostic, SpecError, did_you_mean
+from compiler.base.resources import robots_dir, specs_dir
+from compiler.base.safe_read import SPEC_LIMIT, ReadError, read_bytes
+from compiler.base.units import UNITS, convert, expected_words
 from compiler.graph import build_graph
 from compiler.parse import AGENT_FIELDS, SETTING_NAMES, bidi_warnings, parse_bytes, span_of
-from compiler.resources import robots_dir, specs_dir
-from compiler.safe_read import SPEC_LIMIT, ReadError, read_bytes
 from compiler.spec import (
     FORCE_SKILLS,
-    HUMAN_LIFT_LIMIT,
     SKILLS,
     Agent,
     AgentFields,
@@ -51,7 +52,6 @@ from compiler.spec import (
     TogetherStep,
     Weights,
 )
-from compiler.units import UNITS, convert, expected_words
 
 KINDS = ("pose", "part", "agent type", "agent", "subassembly", "task")
 

@@ -25,9 +25,9 @@ from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput
 from lark.lexer import PatternStr
 
 from compiler import parse_tables
-from compiler.diagnostics import Diagnostic, SpecError, did_you_mean
+from compiler.base.diagnostics import Diagnostic, SpecError, did_you_mean
+from compiler.base.units import UNITS
 from compiler.spec import Span
-from compiler.units import UNITS
 
 TOP_LEVEL = ("import", "pose", "part", "robot", "human", "agent", "assembly", "settings")
 AGENT_FIELDS = (

@@ -106,7 +106,7 @@ def source() -> str:
 
 
 def main() -> int:
-    from compiler.atomic import write_text_atomic
+    from compiler.base.atomic import write_text_atomic
 
     write_text_atomic(GENERATED, source())
     print(f"wrote {GENERATED.name} for lark {lark.__version__}")

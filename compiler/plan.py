@@ -36,11 +36,11 @@ from typing import TYPE_CHECKING, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
-from compiler.atomic import write_text_atomic
+from compiler.base.atomic import write_text_atomic
+from compiler.base.resources import display_path
+from compiler.base.safe_read import PLAN_LIMIT, JSONError, ReadError, load_json, read_bytes
 from compiler.cost_table import AgentTaskCost, CostTable, Triple
 from compiler.graph import AndOrGraph
-from compiler.resources import display_path
-from compiler.safe_read import PLAN_LIMIT, JSONError, ReadError, load_json, read_bytes
 from compiler.spec import Spec
 
 if TYPE_CHECKING:
@@ -350,7 +350,7 @@ def write_plan(plan: Plan, path: str | Path) -> None:
 
 
 def read_plan_json(path: str | Path) -> dict[str, Any]:
-    """A plan file's JSON object, read as any input is (compiler.safe_read: a regular file of
+    """A plan file's JSON object, read as any input is (compiler.base.safe_read: a regular file of
     at most PLAN_LIMIT bytes; bounded integers and nesting); PlanFileError says what is wrong."""
     where = str(path)
     try:

@@ -5,7 +5,7 @@ approach would be to compute the map offline once, then save the values for futu
 is one JSON file named by the hash of everything that changes its answer (compiler/dexterity.py
 builds the key). A file that cannot be read, parsed or matched to its key is a miss: it is rebuilt
 and replaced, never trusted and never fatal; an entry is read as any input is
-(compiler.safe_read: a regular file of bounded size), so a FIFO or a link to /dev/zero planted
+(compiler.base.safe_read: a regular file of bounded size), so a FIFO or a link to /dev/zero planted
 in its place costs a recomputation, never a hang. Writes go to a temporary file in the same
 directory and are renamed over the entry, so a killed process leaves either the old entry or the
 new one.
@@ -22,7 +22,7 @@ from typing import Any
 
 import platformdirs
 
-from compiler.safe_read import CACHE_LIMIT, JSONError, ReadError, load_json, read_bytes
+from compiler.base.safe_read import CACHE_LIMIT, JSONError, ReadError, load_json, read_bytes
 
 ENV_DIR = "ROLECAST_CACHE_DIR"
 """Overrides the cache directory (tests and CI point it at a temporary one)."""

@@ -31,9 +31,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO, Any
 
+from compiler.base.safe_read import LOG_LIMIT, JSONError, ReadError, load_json, read_bytes
 from compiler.execute import Event, Replan, ReplayError, Session, WorkerSim
 from compiler.plan_view import view_from_dict
-from compiler.safe_read import LOG_LIMIT, JSONError, ReadError, load_json, read_bytes
 
 LOG_FORMAT = "rolecast-run-log"
 LOG_VERSION = 1

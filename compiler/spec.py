@@ -9,7 +9,19 @@ from __future__ import annotations
 
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
+
+from compiler.base import defaults
+from compiler.base.choices import (
+    AgentKind,
+    EffortMode,
+    FatigueMode,
+    Objective,
+    SolverName,
+    ThresholdUnit,
+)
+from compiler.base.diagnostics import NotAnAssembly, Span
+from compiler.base.models import Model as _Model
 
 SKILLS: tuple[str, ...] = (
     "align",
@@ -44,31 +56,8 @@ docs/language.md, and every example that reproduces the paper states its own wit
 LOAD_FROM_SUBJECT = frozenset({"pickup", "transport", "place", "align", "insert", "slide", "hold"})
 """Skills whose held load is their first part (the part being moved, aligned, inserted or held)."""
 
-HUMAN_LIFT_LIMIT = 23.0
-"""kg: the load constant of the revised NIOSH lifting equation (Waters, Putz-Anderson, Garg and
-Fine, "Revised NIOSH equation for the design and evaluation of manual lifting tasks",
-Ergonomics 36(7), 1993): the recommended weight limit under ideal lifting conditions, and so
-the most any person is given by default (`payload` sets another)."""
-
 FORCE_SKILLS = frozenset({"tool", "drill", "slide", "insert"})
 """Skills that may apply a `force` along the tool axis."""
-
-
-class _Model(BaseModel):
-    model_config = ConfigDict(frozen=True, extra="forbid")
-
-
-class Span(_Model):
-    """Where an object was written: 1-based line and column, end exclusive."""
-
-    file: str
-    line: int
-    column: int
-    end_line: int
-    end_column: int
-
-    def __str__(self) -> str:
-        return f"{self.file}:{self.line}:{self.column}"
 
 
 Vec3 = tuple[float, float, float]
@@ -107,7 +96,7 @@ class Body(_Model):
 
 class Threshold(_Model):
     value: float
-    unit: Literal["Nm", "%"]
+    unit: ThresholdUnit
     """Nm: the same torque for every joint; %: a fraction (0..1) of each joint's effort limit."""
 
 
@@ -117,9 +106,6 @@ class Weights(_Model):
     complexity: float = 1.0
     dexterity: float = 1.0
     effort: float = 1.0
-
-
-AgentKind = Literal["robot", "human"]
 
 
 class AgentFields(_Model):
@@ -167,7 +153,8 @@ class Agent(_Model):
     weights: Weights
     payload: float | None = None
     """kg: the most the agent may hold; a task with a heavier load is infinite for it. None: no
-    limit is known (a robot whose spec gives none; a person's default is HUMAN_LIFT_LIMIT)."""
+    limit is known (a robot whose spec gives none; a person's default is
+    compiler.base.defaults.HUMAN_LIFT_LIMIT)."""
     spans: dict[str, Span]
     """The span of each field, where it was written (on the agent or on its type)."""
     span: Span
@@ -265,19 +252,21 @@ class Assembly(_Model):
 
 
 class Settings(_Model):
-    reach_radius: float = 0.025
+    """The `settings` block; every default is compiler.base.defaults'."""
+
+    reach_radius: float = defaults.REACH_RADIUS
     """m: radius of the sphere of eq. (2)"""
-    samples: int = 100
+    samples: int = defaults.SAMPLES
     """N of eq. (2)"""
-    step: float = 1.0471975511965976
+    step: float = defaults.STEP
     """rad: turn of the TCP frame about its z axis after a failed IK attempt (60 deg)"""
-    seed: int = 7
-    objective: tuple[Literal["cost", "makespan"], ...] = ("cost", "makespan")
-    solver: Literal["cpsat", "astar"] = "cpsat"
-    fatigue: Literal["independent", "accumulated"] = "independent"
-    time_limit: float = 30.0
+    seed: int = defaults.SEED
+    objective: tuple[Objective, ...] = defaults.OBJECTIVE
+    solver: SolverName = defaults.SOLVER
+    fatigue: FatigueMode = defaults.FATIGUE
+    time_limit: float = defaults.TIME_LIMIT
     """s"""
-    effort: Literal["external", "body"] = "external"
+    effort: EffortMode = defaults.EFFORT
     """external: only the held load and applied forces make torque (the paper);
     body: the agent's own weight at the IK configuration is added."""
     spans: dict[str, Span] = Field(default_factory=dict)
@@ -329,3 +318,9 @@ def step_tasks(steps: tuple[Step, ...]) -> list[Task]:
                 else:
                     found.extend(item.tasks)
     return found
+
+
+def require_assembly(spec: Spec, path: str) -> None:
+    """Raise NotAnAssembly for a module; `path` is how the user named the file."""
+    if not spec.assembly.name:
+        raise NotAnAssembly(path)

@@ -127,7 +127,7 @@ def _load(agent: PlanAgent) -> _Body:
 
 
 def _urdf_file(name: str) -> Path:
-    from compiler.resources import robots_dir
+    from compiler.base.resources import robots_dir
 
     path = Path(name)
     if path.is_file():

@@ -16,7 +16,7 @@ from typing import Any
 
 import pytest
 
-from compiler.diagnostics import SpecError
+from compiler.base.diagnostics import SpecError
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -23,7 +23,7 @@ from typing import Any
 
 import pytest
 
-from compiler.diagnostics import SpecError, render_all
+from compiler.base.diagnostics import SpecError, render_all
 from compiler.lower import load_spec
 
 CORPUS = Path(__file__).resolve().parent / "corpus"

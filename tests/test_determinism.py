@@ -11,7 +11,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from compiler.atomic import write_text_atomic
+from compiler.base.atomic import write_text_atomic
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "examples" / "aluminium_frame.asm"

@@ -8,7 +8,7 @@ from typing import Any
 
 import pytest
 
-from compiler.diagnostics import SpecError
+from compiler.base.diagnostics import SpecError
 from compiler.fmt import format_text
 from compiler.lower import load_spec
 

@@ -25,7 +25,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from compiler.diagnostics import SpecError
+from compiler.base.diagnostics import SpecError
 from compiler.fmt import format_text
 from compiler.lower import load_spec
 from compiler.parse import decode

@@ -11,12 +11,12 @@ from pathlib import Path
 
 import pytest
 
-from compiler.diagnostics import SpecError
+from compiler.base.diagnostics import SpecError
+from compiler.base.units import UNITS
 from compiler.graph import build_graph
 from compiler.lower import load_spec
 from compiler.parse import UNIT_WORDS
 from compiler.spec import DEFAULT_DURATION_S, SKILLS, Spec, TogetherStep
-from compiler.units import UNITS
 
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs" / "language.md"

@@ -23,8 +23,8 @@ from bench.instances import (
     spec_for,
     with_tasks,
 )
+from compiler.base.diagnostics import SpecError
 from compiler.cost_table import AgentTaskCost, CostTable
-from compiler.diagnostics import SpecError
 from compiler.plan import build_plan
 from compiler.solve import NoFeasiblePlan, Recost, SearchLimit, Solution, solve
 from compiler.solve.dp import run_dp

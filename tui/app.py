@@ -448,8 +448,8 @@ def _compile_job(spec: Path, plan_path: Path, log_path: Path, resume: bool, sim:
         import json
 
         from compiler import pipeline
-        from compiler.atomic import WriteError
-        from compiler.diagnostics import SpecError, render_all
+        from compiler.base.atomic import WriteError
+        from compiler.base.diagnostics import SpecError, render_all
         from compiler.plan import write_plan
 
         try:
@@ -545,14 +545,15 @@ class _SpecProblem(Exception):
 
 def _check_spec(path: Path, target: str, include: tuple[str, ...] = ()) -> None:
     """Before the dashboard starts: the spec parses and has an assembly of its own."""
-    from compiler.diagnostics import SpecError, render_all
+    from compiler.base.diagnostics import SpecError, render_all
     from compiler.lower import load_spec
 
     try:
         spec = load_spec(path, include)
     except SpecError as error:
         raise _SpecProblem(render_all(error)) from None
-    from compiler.diagnostics import NotAnAssembly, require_assembly
+    from compiler.base.diagnostics import NotAnAssembly
+    from compiler.spec import require_assembly
 
     try:
         require_assembly(spec, target)

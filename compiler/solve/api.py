@@ -28,8 +28,8 @@ from typing import Literal, Protocol
 
 from pydantic import BaseModel, ConfigDict
 
+from compiler.base.diagnostics import Diagnostic, SpecError
 from compiler.cost_table import CostTable
-from compiler.diagnostics import Diagnostic, SpecError
 from compiler.graph import AndOrGraph
 from compiler.solve.astar import solve_astar
 from compiler.solve.cpsat import RawSolution, solve_cpsat

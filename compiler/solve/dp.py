@@ -18,7 +18,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from compiler.diagnostics import Diagnostic
+from compiler.base.diagnostics import Diagnostic
 from compiler.solve.problem import Problem, min_cost_assignment
 
 

@@ -12,9 +12,30 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from typing import Literal
 
-from compiler.spec import Span, Spec
+from compiler.base.models import Model
 
 Severity = Literal["error", "warning"]
+
+
+class Span(Model):
+    """Where something was written: 1-based line and column, end exclusive.
+
+    Every spec object keeps the span it came from, so that a later stage (an unreachable pose, a
+    task no agent can do) can point the user at the line that caused it."""
+
+    file: str
+    line: int
+    column: int
+    end_line: int
+    end_column: int
+
+    def __str__(self) -> str:
+        return f"{self.file}:{self.line}:{self.column}"
+
+    @staticmethod
+    def start_of(file: str) -> Span:
+        """The first character of a file: where an error about the whole file points."""
+        return Span(file=file, line=1, column=1, end_line=1, end_column=2)
 
 
 @dataclass(frozen=True)
@@ -120,7 +141,7 @@ class _Lines:
 
 def _read_source(file: str) -> str | None:
     """A file no stage kept the text of: read as any spec is, bounded, regular files only."""
-    from compiler.safe_read import SPEC_LIMIT, ReadError, read_bytes
+    from compiler.base.safe_read import SPEC_LIMIT, ReadError, read_bytes
 
     try:
         return read_bytes(file, limit=SPEC_LIMIT, what="a spec").decode("utf-8", "replace")
@@ -208,8 +229,3 @@ class NotAnAssembly(Exception):
     def __init__(self, path: str) -> None:
         super().__init__(f"{path}: error: no assembly to compile (a module)")
 
-
-def require_assembly(spec: Spec, path: str) -> None:
-    """Raise NotAnAssembly for a module; `path` is how the user named the file."""
-    if not spec.assembly.name:
-        raise NotAnAssembly(path)

@@ -8,7 +8,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-_PACKAGE = Path(__file__).resolve().parent
+_PACKAGE = Path(__file__).resolve().parent.parent
+"""The `compiler` package folder (this module sits in compiler/base/)."""
 
 
 def _data_dir(name: str) -> Path:

@@ -1,0 +1,86 @@
+"""Every default and every limit, defined once, each with the reason for its value.
+
+The language's `settings` block, the solver's keyword arguments, the plan's verifier and the
+command line all read these, so that a default documented in docs/language.md is the one the
+code applies.
+"""
+
+from __future__ import annotations
+
+import math
+from enum import IntEnum
+
+from compiler.base.choices import EffortMode, FatigueMode, Objective, SolverName
+
+# -- the settings block (docs/language.md, Settings) --------------------------------------------
+
+REACH_RADIUS = 0.025
+"""m: the radius of the sphere of eq. (2)."""
+SAMPLES = 100
+"""N of eq. (2)."""
+STEP = math.pi / 3
+"""rad: the turn of the TCP frame about its z axis after a failed IK attempt (60 deg)."""
+SEED = 7
+"""The sampling seed (and CP-SAT's random seed)."""
+OBJECTIVE: tuple[Objective, ...] = ("cost", "makespan")
+SOLVER: SolverName = "cpsat"
+FATIGUE: FatigueMode = "independent"
+TIME_LIMIT = 30.0
+"""s for the solver."""
+EFFORT: EffortMode = "external"
+
+# -- limits the language enforces ----------------------------------------------------------------
+
+MAX_SAMPLES = 10_000
+"""Points N of eq. (2) on one sphere: 10,000 take a human index (both hands) about 6 s and
+300 MB, the Panda's 2.5 s (measured; 100,000 ran for many minutes an index)."""
+MIN_STEP = math.radians(1.0)
+"""The finest turn about the tool's z axis: 360 attempts a point (0.01 deg made 36,000, and a
+MemoryError)."""
+MAX_ATTEMPTS = 60_000
+"""samples x turns per index: 10,000 points at the default 60 deg, or 1,000 at 6 deg (a human
+index: about 6 s and 320 MB each, measured)."""
+MAX_SEED = 2**31 - 1
+"""CP-SAT's random_seed is a 32-bit integer; the sampling seed is hashed and takes any."""
+MAX_WORKERS = 256
+"""The most CP-SAT workers a plan may say it was solved with."""
+
+# -- bodies ---------------------------------------------------------------------------------------
+
+HEIGHT_RANGE_M = (1.0, 2.3)
+MASS_RANGE_KG = (30.0, 200.0)
+"""Sizes the human model accepts: its tables are adult means, and far outside these ranges the
+proportional scaling stops describing a person."""
+BODY_HEIGHT = 1.75
+"""m: a human agent's stature when the spec gives no `body`."""
+BODY_MASS = 75.0
+"""kg: a human agent's body mass when the spec gives no `body`."""
+HUMAN_LIFT_LIMIT = 23.0
+"""kg: the load constant of the revised NIOSH lifting equation (Waters, Putz-Anderson, Garg and
+Fine, "Revised NIOSH equation for the design and evaluation of manual lifting tasks",
+Ergonomics 36(7), 1993): the recommended weight limit under ideal lifting conditions, and so
+the most any person is given by default (`payload` sets another)."""
+GRAVITY = 9.81
+"""m/s^2, standard gravity rounded as in most ergonomics tables."""
+
+# -- the solver -----------------------------------------------------------------------------------
+
+CPSAT_WORKERS = 8
+"""CP-SAT workers, set explicitly: the library's default runs too few here and no bound-proving
+ones (9-15x slower at 200 actions x 8 agents, measured)."""
+REPLAN_TIME_LIMIT = 10.0
+"""s for a replan during a run (a worker waits for the answer)."""
+
+
+class ExitCode(IntEnum):
+    """The exit status of `rolecast` (README, Exit status)."""
+
+    OK = 0
+    INVALID = 1
+    """An invalid spec, no feasible plan, no assembly, a plan or log that cannot be used, or a
+    file that cannot be written."""
+    USAGE = 2
+    """Wrong command-line use."""
+    BUG = 70
+    """A bug in rolecast."""
+    INTERRUPTED = 130

@@ -1,0 +1,13 @@
+"""The one base of every pydantic model of the compiler: frozen, and strict about its keys.
+
+Frozen because a stage hands its result on and never changes it afterwards; `extra="forbid"`
+because a misspelt key in a plan file or a cache entry is a mistake to report, not to drop.
+"""
+
+from __future__ import annotations
+
+from pydantic import BaseModel, ConfigDict
+
+
+class Model(BaseModel):
+    model_config = ConfigDict(frozen=True, extra="forbid")
