@@ -29,10 +29,10 @@ def main() -> int:
     root = args.root.resolve()
     sys.path.insert(0, str(root))
     from compiler.agents import AgentBodies, load_agent_models, reach_problems
+    from compiler.andor.graph import build_graph
+    from compiler.andor.load import load_spec
     from compiler.cost import build_costs
     from compiler.dexterity import reachability
-    from compiler.graph import build_graph
-    from compiler.lower import load_spec
     from compiler.pipeline import Analysis, solve_analysis
 
     names = args.examples or ["aluminium_frame", "motor_mount", "control_box"]

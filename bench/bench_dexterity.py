@@ -35,6 +35,7 @@ if "--root" in sys.argv[:-1]:
     ROOT = Path(sys.argv[sys.argv.index("--root") + 1]).resolve()
 sys.path.insert(0, str(ROOT))
 
+from compiler.base.diagnostics import Span  # noqa: E402
 from compiler.dexterity import (  # noqa: E402
     ReachProblem,
     _about_z,
@@ -47,7 +48,7 @@ from compiler.dexterity import (  # noqa: E402
 from compiler.human_model import human_urdf  # noqa: E402
 from compiler.ik import Tolerances  # noqa: E402
 from compiler.kinematics import AgentModel, read_urdf  # noqa: E402
-from compiler.spec import Placement, Span  # noqa: E402
+from compiler.language.spec import Placement  # noqa: E402
 
 SPAN = Span(file="bench", line=1, column=1, end_line=1, end_column=1)
 COBOT = Placement(position=(0.0, 0.0, 0.0), span=SPAN)

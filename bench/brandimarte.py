@@ -18,9 +18,9 @@ an assembly whose cost every plan shares.
 from __future__ import annotations
 
 from bench.instances import Instance, Params, _finite, span
+from compiler.andor.graph import AndOrGraph, Hyperarc, Node, TaskNode
 from compiler.cost_table import AgentTaskCost, CostTable
-from compiler.graph import AndOrGraph, Hyperarc, Node, TaskNode
-from compiler.spec import SkillUse, Task
+from compiler.language.spec import SkillUse, Task
 
 MK08 = "\n".join((
     "20 10",

@@ -13,16 +13,16 @@ from __future__ import annotations
 import random
 from dataclasses import dataclass, replace
 
+from compiler.andor.graph import AndOrGraph, Hyperarc, Node, Stage, TaskNode
+from compiler.base.diagnostics import Span
 from compiler.cost_table import AgentTaskCost, CostTable
-from compiler.graph import AndOrGraph, Hyperarc, Node, Stage, TaskNode
-from compiler.spec import (
+from compiler.language.spec import (
     SKILLS,
     Agent,
     Assembly,
     Placement,
     Settings,
     SkillUse,
-    Span,
     Spec,
     Task,
     Threshold,

@@ -14,17 +14,17 @@ from typing import TYPE_CHECKING, Any
 __version__ = "0.1.0"
 
 _EXPORTS = {
-    "AndOrGraph": "compiler.graph",
-    "build_graph": "compiler.graph",
+    "AndOrGraph": "compiler.andor.graph",
+    "build_graph": "compiler.andor.graph",
     "Diagnostic": "compiler.base.diagnostics",
     "SpecError": "compiler.base.diagnostics",
-    "load_spec": "compiler.lower",
+    "load_spec": "compiler.andor.load",
 }
 
 if TYPE_CHECKING:
+    from compiler.andor.graph import AndOrGraph, build_graph
+    from compiler.andor.load import load_spec
     from compiler.base.diagnostics import Diagnostic, SpecError
-    from compiler.graph import AndOrGraph, build_graph
-    from compiler.lower import load_spec
 
 
 def __getattr__(name: str) -> Any:

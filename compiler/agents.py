@@ -20,7 +20,7 @@ from compiler.base.diagnostics import Collector
 from compiler.dexterity import ReachProblem, ReachResult, TcpReach
 from compiler.ik import PlacoPairIK
 from compiler.kinematics import AgentKind, AgentModel, ModelError, read_urdf, transform
-from compiler.spec import Agent, Spec, Vec3
+from compiler.language.spec import Agent, Spec, Vec3
 
 GRAVITY = 9.81
 """m/s^2, standard gravity rounded as in most ergonomics tables."""

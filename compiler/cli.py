@@ -32,10 +32,11 @@ class UsageError(Exception):
 
 def _print_spec_error(error: SpecError) -> None:
     sources: dict[str, str] = {}
-    from compiler import lower
+    from compiler.language.imports import STDIN_NAME, stdin_text
 
-    if lower._stdin:  # standard input has no file to quote the lines from
-        sources[lower.STDIN_NAME] = lower._stdin[0].decode("utf-8", errors="replace")
+    text = stdin_text()
+    if text is not None:  # standard input has no file to quote the lines from
+        sources[STDIN_NAME] = text
     print(render_all(error, sources), file=sys.stderr)
 
 
@@ -65,8 +66,8 @@ def _shown(path: str) -> str:
 
 
 def require_assembly(spec: object, path: str) -> None:
-    from compiler.spec import Spec
-    from compiler.spec import require_assembly as require
+    from compiler.language.spec import Spec
+    from compiler.language.spec import require_assembly as require
 
     assert isinstance(spec, Spec)
     require(spec, _shown(path))
@@ -74,8 +75,8 @@ def require_assembly(spec: object, path: str) -> None:
 
 def _load(path: str, include: Sequence[str] = (), *,
           assembly: bool = False) -> tuple[object, object]:
-    from compiler.graph import build_graph
-    from compiler.lower import load_spec
+    from compiler.andor.graph import build_graph
+    from compiler.andor.load import load_spec
 
     check_spec_path(path)
     spec = load_spec(path, include)
@@ -86,8 +87,8 @@ def _load(path: str, include: Sequence[str] = (), *,
 
 
 def cmd_check(args: argparse.Namespace) -> int:
-    from compiler.graph import AndOrGraph
-    from compiler.spec import Spec
+    from compiler.andor.graph import AndOrGraph
+    from compiler.language.spec import Spec
 
     spec, graph = _load(args.spec, args.include)
     assert isinstance(spec, Spec) and isinstance(graph, AndOrGraph)
@@ -119,8 +120,8 @@ def cmd_check(args: argparse.Namespace) -> int:
 
 
 def cmd_graph(args: argparse.Namespace) -> int:
-    from compiler.graph import AndOrGraph
-    from compiler.graph_view import FORMATS
+    from compiler.andor.graph import AndOrGraph
+    from compiler.andor.views import FORMATS
 
     _, graph = _load(args.spec, args.include, assembly=True)
     assert isinstance(graph, AndOrGraph)
@@ -130,9 +131,9 @@ def cmd_graph(args: argparse.Namespace) -> int:
 
 def cmd_fmt(args: argparse.Namespace) -> int:
     from compiler.base.safe_read import SPEC_LIMIT, ReadError, read_bytes
-    from compiler.fmt import format_text
-    from compiler.lower import STDIN_NAME, stdin_bytes
-    from compiler.parse import _decode
+    from compiler.language.fmt import format_text
+    from compiler.language.imports import STDIN_NAME, stdin_bytes
+    from compiler.language.parse import decode
 
     check_spec_path(args.spec)
     if args.spec == STDIN and args.write:
@@ -148,7 +149,7 @@ def cmd_fmt(args: argparse.Namespace) -> int:
         except ReadError as error:
             print(f"rolecast: error: {error}", file=sys.stderr)
             return EXIT_INVALID
-    text = _decode(data, name)
+    text = decode(data, name)
     formatted = format_text(text, name)
     if args.check:
         if formatted != text:
@@ -207,7 +208,7 @@ class _Progress:
 
 
 def _analyse(args: argparse.Namespace) -> object:
-    from compiler.lower import load_spec
+    from compiler.andor.load import load_spec
     from compiler.pipeline import analyse
 
     check_spec_path(args.spec)
@@ -257,8 +258,8 @@ def cmd_costs(args: argparse.Namespace) -> int:
 def cmd_compile(args: argparse.Namespace) -> int:
     from rich.console import Console
 
+    from compiler.andor.load import load_spec
     from compiler.base.atomic import check_writable
-    from compiler.lower import load_spec
     from compiler.pipeline import compile_spec, default_plan_path
     from compiler.plan import write_plan
     from compiler.report import hyperarc_table, solver_summary, table_two, timeline

@@ -35,9 +35,9 @@ import numpy as np
 import pinocchio as pin
 
 from compiler import fatigue
+from compiler.andor.graph import AndOrGraph
 from compiler.cost_table import AgentTaskCost, CostTable, PathPoint, Reach, StepCost
-from compiler.graph import AndOrGraph
-from compiler.spec import Agent, SkillUse, Spec, Task, Vec3
+from compiler.language.spec import Agent, SkillUse, Spec, Task, Vec3
 
 TRANSPORT_SAMPLES = 5
 """Points on a transport's straight path (both ends included) where torques are taken."""

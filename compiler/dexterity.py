@@ -55,8 +55,8 @@ from compiler.ik import (
     start_seeds,
 )
 from compiler.kinematics import AgentKind, AgentModel, Chain, rotation, transform
+from compiler.language.spec import Placement, Settings, Vec3
 from compiler.reach_cache import ReachCache
-from compiler.spec import Placement, Settings, Vec3
 
 ALGORITHM = 5
 """Bump when the computation changes what it returns: it is part of every cache key.

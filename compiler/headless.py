@@ -24,7 +24,7 @@ def _plan_data(path: Path, plan_path: Path, resume: bool,
     """The plan to run: read, or compiled from the spec first (written beside it)."""
     if path.suffix != ".asm":
         return read_plan_data(path)
-    from compiler.lower import load_spec
+    from compiler.andor.load import load_spec
 
     if resume and plan_path.is_file():
         data = read_plan_data(plan_path)
@@ -59,8 +59,8 @@ def run_headless(target: str, *, log: str | None = None, resume: bool = False,
             raise LogExists(f"{log_path} exists: pass --resume to continue that run, "
                             "or remove the file to start again")
         if is_spec:
-            from compiler.lower import load_spec
-            from compiler.spec import require_assembly
+            from compiler.andor.load import load_spec
+            from compiler.language.spec import require_assembly
 
             require_assembly(load_spec(path, include), target)
         data = _plan_data(path, plan_path, resume, include)

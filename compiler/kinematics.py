@@ -26,7 +26,7 @@ import numpy as np
 import pinocchio as pin
 import placo
 
-from compiler.spec import Placement
+from compiler.language.spec import Placement
 
 AgentKind = Literal["robot", "human"]
 
@@ -197,7 +197,7 @@ def _parse_reason(error: ET.ParseError) -> str:
 
 
 def rotation(rpy: tuple[float, float, float]) -> np.ndarray:
-    """R = Rz(y) Ry(p) Rx(r), the convention of compiler/spec.py."""
+    """R = Rz(y) Ry(p) Rx(r), the convention of compiler/language/spec.py."""
     return np.asarray(pin.rpy.rpyToMatrix(*rpy))
 
 

@@ -12,15 +12,15 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from compiler.agents import AgentBodies, LoadedAgent, load_agent_models, reach_problems
+from compiler.andor.graph import AndOrGraph, build_graph
+from compiler.andor.load import load_spec
 from compiler.cost import CostBuilder, build_costs
 from compiler.cost_table import CostTable
 from compiler.dexterity import ReachResult, reachability
-from compiler.graph import AndOrGraph, build_graph
-from compiler.lower import load_spec
+from compiler.language.spec import Spec
 from compiler.plan import Plan, build_plan
 from compiler.reach_cache import ReachCache
 from compiler.solve import Pin, Recost, Solution, TimedSequence, solve
-from compiler.spec import Spec
 
 Progress = Callable[[str, int, int], None]
 """progress(stage, done, total)"""

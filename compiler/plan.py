@@ -36,12 +36,12 @@ from typing import TYPE_CHECKING, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
+from compiler.andor.graph import AndOrGraph
 from compiler.base.atomic import write_text_atomic
 from compiler.base.resources import display_path
 from compiler.base.safe_read import PLAN_LIMIT, JSONError, ReadError, load_json, read_bytes
 from compiler.cost_table import AgentTaskCost, CostTable, Triple
-from compiler.graph import AndOrGraph
-from compiler.spec import Spec
+from compiler.language.spec import Spec
 
 if TYPE_CHECKING:
     from compiler.cost import CostBuilder

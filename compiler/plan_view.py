@@ -426,9 +426,10 @@ def _with_totals(costs: Any, totals: Mapping[str, Mapping[str, float | None]]) -
 
 
 def graph_from_plan(plan: Any) -> Any:
-    """The AND/OR graph a plan file describes, as compiler.graph builds it from a spec."""
-    from compiler.graph import AndOrGraph, Hyperarc, Node, TaskNode
-    from compiler.spec import Span, Task
+    """The AND/OR graph a plan file describes, as compiler.andor.graph builds it from a spec."""
+    from compiler.andor.graph import AndOrGraph, Hyperarc, Node, TaskNode
+    from compiler.base.diagnostics import Span
+    from compiler.language.spec import Task
 
     def span(source: Any = None) -> Span:
         if source is None:

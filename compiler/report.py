@@ -8,10 +8,10 @@ from rich.console import Group
 from rich.table import Table
 from rich.text import Text
 
+from compiler.andor.graph import AndOrGraph
 from compiler.cost_table import CostTable
-from compiler.graph import AndOrGraph
+from compiler.language.spec import Spec
 from compiler.plan import Plan
-from compiler.spec import Spec
 
 BAR_WIDTH = 30
 

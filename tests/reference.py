@@ -52,7 +52,7 @@ class Body:
 
     @classmethod
     def from_spec(cls, agent: Any) -> Body:
-        """From a spec agent (compiler.spec.Agent) rather than a plan."""
+        """From a spec agent (compiler.language.spec.Agent) rather than a plan."""
         body = agent.body
         return cls.of({
             "name": agent.name, "kind": agent.kind,
@@ -274,8 +274,8 @@ class Fatigue:
 
     @classmethod
     def of(cls, agent: Any, body: Body) -> Fatigue:
-        """From a spec agent (compiler.spec.Agent): a robot's arm; each arm of a human, the trunk
-        left out (the paper averages over the arm holding the load)."""
+        """From a spec agent (compiler.language.spec.Agent): a robot's arm; each arm of a human,
+        the trunk left out (the paper averages over the arm holding the load)."""
         tcps = list(agent.tcp) or (["right_hand", "left_hand"] if body.human else [])
         names: list[str] = []
         arms: dict[str, list[int]] = {}

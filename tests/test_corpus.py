@@ -23,8 +23,8 @@ from typing import Any
 
 import pytest
 
+from compiler.andor.load import load_spec
 from compiler.base.diagnostics import SpecError, render_all
-from compiler.lower import load_spec
 
 CORPUS = Path(__file__).resolve().parent / "corpus"
 ROOT = CORPUS.parents[1]

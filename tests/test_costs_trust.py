@@ -24,8 +24,8 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from compiler.lower import load_spec
-from compiler.spec import Spec
+from compiler.andor.load import load_spec
+from compiler.language.spec import Spec
 from tests.reference import Body, Fatigue, Solver, angle, reachability
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -128,9 +128,9 @@ def test_a_solve_that_does_not_settle_says_so_in_the_plan() -> None:
     and why (the lead's rule: never a plan whose costs silently describe another)."""
     from bench.instances import Params, generate, spec_for
     from compiler.cost_table import CostTable
+    from compiler.language.spec import Settings
     from compiler.plan import build_plan
     from compiler.solve import solve
-    from compiler.spec import Settings
 
     instance = generate(Params(parts=3, agents=2, rotations=1, seed=4))
 
@@ -195,10 +195,11 @@ def test_dexterity_at_an_oriented_pose_counts_frames_of_its_orientation(
     turned about its own z (eq. 2), not radial frames: the Panda's gripper pointing up, low in
     front of it, reaches 0.1 of them where radial frames give 0.68. An independent IK on other
     random points agrees within 0.12, there and at the cell's pose b."""
+    from compiler.base.diagnostics import Span
     from compiler.dexterity import ReachProblem
     from compiler.dexterity import reachability as index
     from compiler.kinematics import read_urdf
-    from compiler.spec import Placement, Span
+    from compiler.language.spec import Placement
 
     span = Span(file="t.asm", line=1, column=1, end_line=1, end_column=2)
     up = ReachProblem(agent="cobot", pose="up", kind="robot",
@@ -358,7 +359,7 @@ def test_ur5_reachability_counts_what_an_independent_ik_reaches() -> None:
 
 def test_both_hands_is_a_modifier_given_once_and_kept_by_fmt(
         tmp_path: Path, assert_user_error: Any) -> None:
-    from compiler.fmt import format_text
+    from compiler.language.fmt import format_text
 
     spec = _spec("two_hands")
     feed = next(t for t in spec.tasks() if t.name == "feed_BOX")

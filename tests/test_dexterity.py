@@ -17,6 +17,7 @@ import pinocchio as pin
 import pytest
 from rich.console import Console
 
+from compiler.base.diagnostics import Span
 from compiler.cost_table import Reach
 from compiler.dexterity import (
     ReachProblem,
@@ -33,8 +34,8 @@ from compiler.dexterity import (
 from compiler.human_model import human_urdf
 from compiler.ik import LoopSettings, Tolerances, start_seeds
 from compiler.kinematics import AgentModel, read_urdf, transform
+from compiler.language.spec import Placement
 from compiler.reach_cache import ENV_DIR, ReachCache, default_directory
-from compiler.spec import Placement, Span
 
 ROOT = Path(__file__).resolve().parent.parent
 SPAN = Span(file="test.asm", line=2, column=1, end_line=2, end_column=2)

@@ -13,7 +13,7 @@ import pinocchio as pin
 import pytest
 
 from compiler.agents import GRAVITY, AgentBodies, load_agent_models
-from compiler.lower import load_spec
+from compiler.andor.load import load_spec
 from compiler.pipeline import Analysis, analyse
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -8,9 +8,9 @@ from typing import Any
 
 import pytest
 
+from compiler.andor.load import load_spec
 from compiler.base.diagnostics import SpecError
-from compiler.fmt import format_text
-from compiler.lower import load_spec
+from compiler.language.fmt import format_text
 
 ROOT = Path(__file__).resolve().parents[1]
 SHIPPED = sorted([*ROOT.glob("specs/*.asm"), *ROOT.glob("examples/*.asm")])

@@ -25,11 +25,11 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from compiler.andor.load import load_spec
 from compiler.base.diagnostics import SpecError
-from compiler.fmt import format_text
-from compiler.lower import load_spec
-from compiler.parse import decode
-from compiler.spec import Spec
+from compiler.language.fmt import format_text
+from compiler.language.parse import decode
+from compiler.language.spec import Spec
 
 ROOT = Path(__file__).resolve().parents[1]
 SHIPPED = sorted([*ROOT.glob("specs/*.asm"), *ROOT.glob("examples/*.asm")])

@@ -15,8 +15,8 @@ from pathlib import Path
 
 import pytest
 
-from compiler.lower import load_spec
-from compiler.parse import parse_text
+from compiler.andor.load import load_spec
+from compiler.language.parse import parse_text
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "examples" / "aluminium_frame.asm"
@@ -61,7 +61,7 @@ def test_a_pickle_planted_where_lark_caches_its_tables_is_never_loaded(tmp_path:
     env = dict(os.environ, TMPDIR=str(shared))
     # Let lark name the files: build the parsers exactly as the old parser did.
     code = ("from lark import Lark\n"
-            "g = open('compiler/grammar.lark').read()\n"
+            "g = open('compiler/language/grammar.lark').read()\n"
             "Lark(g, parser='lalr', lexer='basic', cache=True)\n"
             "Lark(g, parser='lalr', lexer='contextual', propagate_positions=True, strict=True,"
             " lexer_callbacks={}, cache=True)\n")
@@ -79,15 +79,16 @@ def test_a_pickle_planted_where_lark_caches_its_tables_is_never_loaded(tmp_path:
 
 
 def test_the_shipped_parse_tables_are_this_grammars() -> None:
-    """Edit grammar.lark, then run `python -m compiler.parse_tables` (else parsing is slower)."""
-    from compiler import _parse_tables, parse_tables  # type: ignore[attr-defined]
+    """Edit grammar.lark, then run `python -m compiler.language.parse_tables` (else parsing is
+    slower)."""
+    from compiler.language import _parse_tables, parse_tables  # type: ignore[attr-defined]
 
     assert _parse_tables.FINGERPRINT == parse_tables.fingerprint(parse_tables.grammar()), (
-        "grammar.lark (or lark) changed: run `.venv/bin/python -m compiler.parse_tables`")
+        "grammar.lark (or lark) changed: run `.venv/bin/python -m compiler.language.parse_tables`")
 
 
 def test_the_shipped_tables_parse_as_tables_built_here() -> None:
-    from compiler import parse_tables
+    from compiler.language import parse_tables
 
     built = parse_tables._build(parse_tables.grammar())
     shipped = parse_tables.load(lambda: (lambda token: token))

@@ -27,8 +27,8 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from compiler.lower import load_spec
-from compiler.spec import Spec
+from compiler.andor.load import load_spec
+from compiler.language.spec import Spec
 from tests.reference import Body, Fatigue, angle, reachability
 
 ROOT = Path(__file__).resolve().parents[1]

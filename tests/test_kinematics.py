@@ -8,10 +8,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from compiler.base.diagnostics import Span
 from compiler.human_model import human_urdf
 from compiler.ik import LoopSettings, PlacoIK, Tolerances
 from compiler.kinematics import AgentModel, ModelError, clean_urdf, read_urdf, transform
-from compiler.spec import Placement, Span
+from compiler.language.spec import Placement
 
 ROOT = Path(__file__).resolve().parent.parent
 SPAN = Span(file="test.asm", line=2, column=1, end_line=2, end_column=2)

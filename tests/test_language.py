@@ -11,12 +11,12 @@ from pathlib import Path
 
 import pytest
 
+from compiler.andor.graph import build_graph
+from compiler.andor.load import load_spec
 from compiler.base.diagnostics import SpecError
 from compiler.base.units import UNITS
-from compiler.graph import build_graph
-from compiler.lower import load_spec
-from compiler.parse import UNIT_WORDS
-from compiler.spec import DEFAULT_DURATION_S, SKILLS, Spec, TogetherStep
+from compiler.language.lexer import UNIT_WORDS
+from compiler.language.spec import DEFAULT_DURATION_S, SKILLS, Spec, TogetherStep
 
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs" / "language.md"
@@ -72,7 +72,7 @@ def test_the_reference_lists_every_skill_with_its_default_duration() -> None:
 
 def test_the_grammar_and_the_reference_have_the_units_of_units_py() -> None:
     assert set(UNIT_WORDS) == set(UNITS)
-    grammar = (ROOT / "compiler" / "grammar.lark").read_text(encoding="utf-8")
+    grammar = (ROOT / "compiler" / "language" / "grammar.lark").read_text(encoding="utf-8")
     unit_rule = next(line for line in grammar.splitlines() if line.startswith("!unit:"))
     assert set(re.findall(r'"([^"]+)"', unit_rule)) == set(UNITS)
     table = DOCS.read_text(encoding="utf-8").split("| dimension | units |")[1].split("\n\n")[0]

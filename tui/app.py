@@ -470,7 +470,7 @@ def _compile_job(spec: Path, plan_path: Path, log_path: Path, resume: bool, sim:
 
 
 def _spec_unchanged(spec: Path, data: dict[str, Any], include: tuple[str, ...] = ()) -> bool:
-    from compiler.lower import load_spec
+    from compiler.andor.load import load_spec
 
     return load_spec(spec, include).sha256 == data.get("spec", {}).get("sha256")
 
@@ -545,15 +545,15 @@ class _SpecProblem(Exception):
 
 def _check_spec(path: Path, target: str, include: tuple[str, ...] = ()) -> None:
     """Before the dashboard starts: the spec parses and has an assembly of its own."""
+    from compiler.andor.load import load_spec
     from compiler.base.diagnostics import SpecError, render_all
-    from compiler.lower import load_spec
 
     try:
         spec = load_spec(path, include)
     except SpecError as error:
         raise _SpecProblem(render_all(error)) from None
     from compiler.base.diagnostics import NotAnAssembly
-    from compiler.spec import require_assembly
+    from compiler.language.spec import require_assembly
 
     try:
         require_assembly(spec, target)

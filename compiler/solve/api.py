@@ -28,9 +28,9 @@ from typing import Literal, Protocol
 
 from pydantic import BaseModel, ConfigDict
 
+from compiler.andor.graph import AndOrGraph
 from compiler.base.diagnostics import Diagnostic, SpecError
 from compiler.cost_table import CostTable
-from compiler.graph import AndOrGraph
 from compiler.solve.astar import solve_astar
 from compiler.solve.cpsat import RawSolution, solve_cpsat
 from compiler.solve.dp import DPResult, explain, run_dp

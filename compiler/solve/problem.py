@@ -14,8 +14,8 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from functools import reduce
 
+from compiler.andor.graph import AndOrGraph
 from compiler.cost_table import CostTable
-from compiler.graph import AndOrGraph
 
 COST_RESOLUTION = 1e-4
 """Cost units per integer step in CP-SAT and the DP: two plans whose totals differ by less than

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-from compiler.graph import AndOrGraph, Hyperarc
+from compiler.andor.graph import AndOrGraph, Hyperarc
 
 
 def _stage_text(arc: Hyperarc) -> str:

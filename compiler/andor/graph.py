@@ -15,8 +15,8 @@ from __future__ import annotations
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 
-from compiler.base.diagnostics import Collector, did_you_mean
-from compiler.spec import Join, Span, Spec, Task, TaskStep, TogetherStep
+from compiler.base.diagnostics import Collector, Span, did_you_mean
+from compiler.language.spec import Join, Spec, Task, TaskStep, TogetherStep
 
 Group = tuple[str, ...]
 """Task names that start together (one name: an ordinary task)."""

@@ -1,25 +1,8 @@
-"""One canonical layout for a spec file, keeping its comments.
+"""The code lines of the canonical layout: one line per declaration, field, feed, task or step,
+and runs of one-line items of one kind aligned as tables.
 
-The formatter works on one file's syntax tree, not on the lowered Spec, so imports stay imports
-and numbers keep the digits and units the author wrote. The layout:
-
-- two spaces of indentation per block; one declaration, field, feed, task or step per line;
-  a block with a single field stays on one line (`part A { mass 1 kg }`), a join, `together` or
-  `parallel` is always written out;
-- settings written on one line stay on one line (`samples 100, step 60 deg`);
-- a blank line between top-level declarations of different kinds and around every declaration
-  that spans several lines, and between the feeds and the joins of an assembly; any other single
-  blank line the author left between two items is kept, more than one becomes one;
-- consecutive one-line declarations of one kind are aligned as a table: poses on `=` and on each
-  coordinate (numbers right-aligned), parts on the label and `{`, agents on `:` and `{`, and the
-  chains of consecutive feeds or tasks; a blank line ends the table;
-- a comment on a line of its own stays before the code that followed it; a comment after code
-  stays at the end of that code's line, three spaces after it, except that comments the author
-  wrote in one column on neighbouring lines stay in that column (moved right only as far as the
-  longest of their lines needs).
-
-Formatting is idempotent, and formatting then parsing gives the same Spec (tested on every
-shipped file).
+compiler.language.fmt puts the comments back around these lines; the rules of the layout are in
+its docstring.
 """
 
 from __future__ import annotations
@@ -28,15 +11,11 @@ from dataclasses import dataclass, field
 
 from lark import Token, Tree
 
-from compiler.parse import comment_start, parse_text
-
 INDENT = "  "
-COMMENT_GAP = 3
-"""Least number of spaces between code and a comment after it."""
 
 
 @dataclass
-class _Line:
+class Line:
     depth: int
     text: str
     start: int
@@ -51,17 +30,8 @@ class _Line:
     """A `}` that ends a block."""
 
 
-@dataclass(frozen=True)
-class _Comment:
-    line: int
-    alone: bool
-    text: str
-    column: int
-    """0-based column of the `#`."""
-
-
 @dataclass
-class _Source:
+class Source:
     lines: list[str]
     comment_lines: set[int] = field(default_factory=set)
 
@@ -192,10 +162,10 @@ _ALIGNED = {
 """How each kind of table row is written, given its cells and the widths of the columns."""
 
 
-class _Formatter:
-    def __init__(self, source: _Source) -> None:
+class Formatter:
+    def __init__(self, source: Source) -> None:
         self.source = source
-        self.lines: list[_Line] = []
+        self.lines: list[Line] = []
 
     def emit(
         self,
@@ -209,7 +179,7 @@ class _Formatter:
         cells: tuple[str, ...] = (),
         closing: bool = False,
     ) -> None:
-        self.lines.append(_Line(depth, text, start, end, forced_blank, group, cells, closing))
+        self.lines.append(Line(depth, text, start, end, forced_blank, group, cells, closing))
 
     def block(
         self,
@@ -268,7 +238,7 @@ class _Formatter:
                 group = ("agent", (str(tokens[0]), str(tokens[1])))
                 self.block(0, item, head, body, group=group)
         elif item.data == "settings_decl":
-            self.block(0, item, "settings", _settings_lines(trees), inline_one=False)
+            self.block(0, item, "settings", settings_lines(trees), inline_one=False)
         elif item.data == "assembly_decl":
             self.emit(0, f"assembly {tokens[0]} {{", start, start)
             previous = None
@@ -314,7 +284,7 @@ class _Formatter:
         self.emit(depth, "}", end, end, closing=True)
 
 
-def _settings_lines(trees: list[Tree]) -> list[tuple[str, int, int]]:
+def settings_lines(trees: list[Tree]) -> list[tuple[str, int, int]]:
     """Settings by source line: those written on one line stay on one line.
 
     A bare name after `objective ...` continues the objective (`objective cost, makespan`), so it
@@ -339,33 +309,14 @@ def _settings_lines(trees: list[Tree]) -> list[tuple[str, int, int]]:
     return lines
 
 
-def _multiline(lines: list[_Line], index: int) -> bool:
+def spans_lines(lines: list[Line], index: int) -> bool:
+    """Whether the item written from `lines[index]` on takes several lines (it opens a block)."""
     return lines[index].text.endswith("{")
 
 
-def format_text(text: str, file: str = "<spec>") -> str:
-    """The canonical layout of one spec file (raises SpecError if it does not parse)."""
-    tree = parse_text(text, file)
-    comments = _comments(text)
-    source = _Source(_lines(text), {c.line for c in comments})
-    formatter = _Formatter(source)
-    previous: str | None = None
-    previous_multiline = False
-    for item in _t(tree.children):
-        kind = item.data
-        first = len(formatter.lines)
-        formatter.item(item)
-        multiline = _multiline(formatter.lines, first)
-        if previous is not None and (kind != previous or multiline or previous_multiline):
-            formatter.lines[first].forced_blank = True
-        previous, previous_multiline = kind, multiline
-    _align(formatter.lines, source)
-    return _with_comments(formatter.lines, comments, source)
-
-
-def _align(lines: list[_Line], source: _Source) -> None:
+def align(lines: list[Line], source: Source) -> None:
     """Write runs of consecutive one-line items of one kind as tables."""
-    run: list[_Line] = []
+    run: list[Line] = []
 
     def flush() -> None:
         if len(run) > 1:
@@ -392,119 +343,8 @@ def _align(lines: list[_Line], source: _Source) -> None:
     flush()
 
 
-def _lines(text: str) -> list[str]:
+def source_lines(text: str) -> list[str]:
     """Source lines as the parser counts them: only `\n` ends a line."""
     lines = [line.rstrip("\r") for line in text.split("\n")]
     return lines[:-1] if lines and lines[-1] == "" else lines
 
-
-def _comments(text: str) -> list[_Comment]:
-    """Every comment, found by a string-aware scan."""
-    found = []
-    for number, line in enumerate(_lines(text), start=1):
-        index = comment_start(line)
-        if index is not None:
-            alone = not line[:index].strip()
-            found.append(_Comment(number, alone, line[index:].rstrip(), index))
-    return found
-
-
-@dataclass
-class _Out:
-    text: str
-    code: bool = True
-    """False for a blank line or a comment on a line of its own."""
-    comment: str | None = None
-    column: int = 0
-
-
-def _with_comments(lines: list[_Line], comments: list[_Comment], source: _Source) -> str:
-    trailing: dict[int, list[_Comment]] = {}
-    standalone: list[_Comment] = []
-    for comment in comments:
-        owner = None
-        if not comment.alone:
-            for index, line in enumerate(lines):
-                if line.start <= comment.line <= line.end:
-                    owner = index
-        if owner is None:
-            standalone.append(comment)
-        else:
-            trailing.setdefault(owner, []).append(comment)
-
-    out: list[_Out] = []
-    opened = True
-    """True right after a `{` (or at the top of the file): no blank line there."""
-    cursor = 0
-    previous_end = 0
-    for index, line in enumerate(lines):
-        before: list[_Comment] = []
-        while cursor < len(standalone) and standalone[cursor].line < line.start:
-            before.append(standalone[cursor])
-            cursor += 1
-        depth = line.depth + 1 if line.closing else line.depth
-        last = previous_end
-        for position, comment in enumerate(before):
-            blank = source.has_blank(last + 1, comment.line - 1)
-            if position == 0 and line.forced_blank:
-                blank = True
-            if blank and not opened:
-                out.append(_Out("", code=False))
-            out.append(_Out(INDENT * depth + comment.text, code=False))
-            opened = False
-            last = comment.line
-        blank = source.has_blank(last + 1, line.start - 1) or (line.forced_blank and not before)
-        if blank and not opened and not line.closing:
-            out.append(_Out("", code=False))
-        rendered = _Out(INDENT * line.depth + line.text)
-        if index in trailing:
-            attached = trailing[index]
-            rendered.comment = "  ".join(c.text for c in attached)
-            rendered.column = attached[0].column
-        out.append(rendered)
-        opened = line.text.endswith("{")
-        previous_end = max(previous_end, line.end)
-    rest = standalone[cursor:]
-    last = previous_end
-    for comment in rest:
-        if source.has_blank(last + 1, comment.line - 1) and out:
-            out.append(_Out("", code=False))
-        out.append(_Out(comment.text, code=False))
-        last = comment.line
-    _comment_columns(out)
-    rendered_lines = [o.text if o.comment is None else _join(o) for o in out]
-    return "\n".join(rendered_lines) + "\n"
-
-
-def _join(line: _Out) -> str:
-    assert line.comment is not None
-    return line.text.ljust(line.column) + line.comment
-
-
-def _comment_columns(out: list[_Out]) -> None:
-    """Where each trailing comment goes.
-
-    Comments that the author wrote in one column on neighbouring lines (no blank line, no other
-    comment column between them) stay aligned: in that column, or further right when the code
-    before one of them reaches it. Any other trailing comment goes COMMENT_GAP spaces after its
-    code.
-    """
-    run: list[_Out] = []
-
-    def flush() -> None:
-        if len(run) == 1:
-            run[0].column = len(run[0].text) + COMMENT_GAP
-        elif run:
-            column = max(run[0].column, max(len(o.text) for o in run) + COMMENT_GAP)
-            for line in run:
-                line.column = column
-        run.clear()
-
-    for line in out:
-        if not line.code:
-            flush()
-        elif line.comment is not None:
-            if run and line.column != run[0].column:
-                flush()
-            run.append(line)
-    flush()
