@@ -36,6 +36,10 @@ if "--root" in sys.argv[:-1]:
 sys.path.insert(0, str(ROOT))
 
 from compiler.base.diagnostics import Span  # noqa: E402
+from compiler.bodies.human_urdf import human_urdf  # noqa: E402
+from compiler.bodies.ik_settings import Tolerances  # noqa: E402
+from compiler.bodies.kinematics import AgentModel  # noqa: E402
+from compiler.bodies.urdf import read_urdf  # noqa: E402
 from compiler.dexterity import (  # noqa: E402
     ReachProblem,
     _about_z,
@@ -45,9 +49,6 @@ from compiler.dexterity import (  # noqa: E402
     sphere_frames,
     turns,
 )
-from compiler.human_model import human_urdf  # noqa: E402
-from compiler.ik import Tolerances  # noqa: E402
-from compiler.kinematics import AgentModel, read_urdf  # noqa: E402
 from compiler.language.spec import Placement  # noqa: E402
 
 SPAN = Span(file="bench", line=1, column=1, end_line=1, end_column=1)

@@ -10,104 +10,18 @@ reaction to an applied tool force (and, with `settings { effort body }`, the age
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
 import pinocchio as pin
 
-from compiler.base.diagnostics import Collector
+from compiler.base.choices import AgentKind
+from compiler.base.defaults import GRAVITY
+from compiler.bodies.agents import LoadedAgent, chain_joints
+from compiler.bodies.ik import PlacoPairIK
+from compiler.bodies.kinematics import transform
 from compiler.dexterity import ReachProblem, ReachResult, TcpReach
-from compiler.ik import PlacoPairIK
-from compiler.kinematics import AgentKind, AgentModel, ModelError, read_urdf, transform
-from compiler.language.spec import Agent, Spec, Vec3
-
-GRAVITY = 9.81
-"""m/s^2, standard gravity rounded as in most ergonomics tables."""
-
-
-@lru_cache(maxsize=16)
-def _human_text(height: float, mass: float) -> str:
-    from compiler.human_model import human_urdf
-
-    return human_urdf(height, mass)
-
-
-def urdf_text(agent: Agent) -> tuple[str, str]:
-    """(URDF text, how to name it in messages) for an agent."""
-    if agent.urdf is not None:
-        return read_urdf(agent.urdf), agent.urdf
-    assert agent.body is not None
-    source = f"human model ({agent.body.height:.2f} m, {agent.body.mass:g} kg)"
-    return _human_text(agent.body.height, agent.body.mass), source
-
-
-@dataclass
-class LoadedAgent:
-    agent: Agent
-    model: AgentModel
-    urdf: str
-    source: str
-    tcps: tuple[str, ...]
-
-
-def load_agent_models(spec: Spec) -> dict[str, LoadedAgent]:
-    """Every agent's model, or a SpecError pointing at the field that makes it unusable."""
-    errors = Collector()
-    loaded: dict[str, LoadedAgent] = {}
-    for agent in spec.agents.values():
-        where = agent.spans.get("urdf") or agent.spans.get("body") or agent.span
-        try:
-            text, source = urdf_text(agent)
-            model = AgentModel(text, agent.kind, source)
-        except ModelError as error:
-            errors.error(where, f"agent '{agent.name}': {error.message}", error.hint or "")
-            continue
-        tcps = agent.tcp or model.default_tcp()
-        bad_tcp = False
-        for tcp in tcps:
-            try:
-                model.check_frame(tcp)
-                model.chain(tcp)
-            except ModelError as error:
-                bad_tcp = True
-                errors.error(
-                    agent.spans.get("tcp", where),
-                    f"agent '{agent.name}': {error.message}",
-                    error.hint or "",
-                )
-        if bad_tcp:
-            continue
-        entry = LoadedAgent(agent, model, text, source, tuple(tcps))
-        count = len(_chain_joints(entry, tcps[0]))
-        if len(agent.capacity) not in (1, count):
-            errors.error(
-                agent.spans.get("capacity", agent.span),
-                f"agent '{agent.name}': capacity has {len(agent.capacity)} values, "
-                f"its arm has {count} joints",
-                "give one value for all joints, or one per joint from base to tool",
-            )
-            continue
-        loaded[agent.name] = entry
-    errors.raise_if_any()
-    return loaded
-
-
-def _chain_joints(entry: LoadedAgent, tcp: str) -> tuple[str, ...]:
-    """The joints whose fatigue enters V for this TCP: a robot's arm, a human's arm alone.
-
-    For a human the chain from the waist to a hand also crosses the torso; the paper averages
-    eq. (6) over the arm that holds the load only, so the torso joints are left out.
-    """
-    chain = entry.model.chain(tcp)
-    names = tuple(j.name for j in chain.joints if not j.prismatic)
-    if entry.agent.kind == "human":
-        from compiler.human_model import ARM_JOINTS
-
-        arm = set(ARM_JOINTS.get("left", ())) | set(ARM_JOINTS.get("right", ()))
-        kept = tuple(n for n in names if n in arm)
-        return kept or names
-    return names
+from compiler.language.spec import Spec, Vec3
 
 
 def reach_problems(spec: Spec, loaded: Mapping[str, LoadedAgent]) -> list[ReachProblem]:
@@ -141,11 +55,10 @@ def reach_problems(spec: Spec, loaded: Mapping[str, LoadedAgent]) -> list[ReachP
 class AgentBodies:
     """`compiler.cost.Kinematics` over loaded models and reachability results.
 
-    Every configuration it hands out is a valid IK solution (compiler.ik.solve_target: multi-start,
-    placo, validated by forward kinematics) at exactly the target asked for; where there is none
-    it says so with an empty list, and the cost stage turns that into an infinite cost with a
-    reason. Nothing here falls back to a nearby or differently oriented answer.
-    """
+    Every configuration it hands out is a valid IK solution (compiler.bodies.ik.solve_target:
+    multi-start, placo, validated by forward kinematics) at exactly the target asked for; where
+    there is none it says so with an empty list, and the cost stage turns that into an infinite cost
+    with a reason. Nothing here falls back to a nearby or differently oriented answer."""
 
     def __init__(
         self,
@@ -191,13 +104,14 @@ class AgentBodies:
                             pose: str | None = None) -> list[dict[str, float]]:
         """Every valid IK solution with these TCPs at a world position (and orientation).
 
-        One TCP: compiler.ik.solve_target from the chain's seeds. Two (a human's hands on one
+        One TCP: compiler.bodies.ik.solve_target from the chain's seeds. Two (a human's hands on one
         part): each hand's solutions first, then placo with both frame tasks from each solution of
         the first hand, the second hand's own joints taken from its solution nearest in the
         shared (torso) joints; validated for both frames at once.
         """
+        from compiler.bodies.ik import pair_solutions
+        from compiler.bodies.ik_settings import LoopSettings, Tolerances
         from compiler.dexterity import _solvers, candidates
-        from compiler.ik import LoopSettings, Tolerances, pair_solutions
 
         entry = self.loaded[agent]
         world_to_agent = np.linalg.inv(transform(entry.agent.base))
@@ -231,11 +145,11 @@ class AgentBodies:
         entry = self.loaded[agent]
         joints: list[str] = []
         for tcp in entry.tcps:
-            joints.extend(j for j in _chain_joints(entry, tcp) if j not in joints)
+            joints.extend(j for j in chain_joints(entry, tcp) if j not in joints)
         return tuple(joints)
 
     def arm_joints(self, agent: str, tcp: str) -> tuple[str, ...]:
-        return _chain_joints(self.loaded[agent], tcp)
+        return chain_joints(self.loaded[agent], tcp)
 
     def effort_limits(self, agent: str) -> dict[str, float]:
         model = self.loaded[agent].model.model
@@ -310,15 +224,15 @@ class AgentBodies:
 
 
 def rotation_of(rpy: Vec3) -> np.ndarray:
-    from compiler.kinematics import rotation
+    from compiler.bodies.kinematics import rotation
 
     return rotation(rpy)
 
 
 @lru_cache(maxsize=8)
 def _pair_solver(urdf: str, kind: AgentKind, source: str, tcps: tuple[str, ...]) -> PlacoPairIK:
+    from compiler.bodies.ik_settings import LoopSettings, Tolerances
     from compiler.dexterity import _agent
-    from compiler.ik import LoopSettings, Tolerances
 
     model = _agent(urdf, kind, source)
     return PlacoPairIK(model, (model.chain(tcps[0]), model.chain(tcps[1])), Tolerances(),

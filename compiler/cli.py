@@ -99,7 +99,7 @@ def cmd_check(args: argparse.Namespace) -> int:
         print(f"  poses       {len(spec.poses):>3}  {', '.join(spec.poses) or '-'}")
         print(f"  parts       {len(spec.parts):>3}  {', '.join(spec.parts) or '-'}")
         return EXIT_OK
-    from compiler.agents import load_agent_models
+    from compiler.bodies.agents import load_agent_models
 
     loaded = load_agent_models(spec)
     agents = ", ".join(f"{a.name} ({a.type}, {a.kind})" for a in spec.agents.values())
@@ -419,9 +419,19 @@ def _positive_int(text: str) -> int:
 
 
 def cmd_model_human(args: argparse.Namespace) -> int:
-    from compiler.human_model import model_human_command
+    """`rolecast model human`: the URDF to standard output or a file (written atomically)."""
+    from compiler.bodies.human_model import check_body
+    from compiler.bodies.human_urdf import human_urdf, write_human_urdf
 
-    return model_human_command(args.height, args.mass, args.output)
+    try:
+        check_body(args.height, args.mass)
+    except ValueError as error:
+        raise UsageError(str(error)) from None
+    if args.output is None or args.output == "-":
+        sys.stdout.write(human_urdf(args.height, args.mass))
+        return EXIT_OK
+    write_human_urdf(args.output, args.height, args.mass)
+    return EXIT_OK
 
 
 class _Parser(argparse.ArgumentParser):

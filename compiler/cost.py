@@ -13,10 +13,10 @@ right hand is carried and placed with it), or with both when a skill of the chai
 hands`; every hand is tried and `pick_hand` takes the cheaper (the tie rule is stated there,
 once). D and V are that hand's: D of eq. (2) at a pose is the chosen hand's R / N.
 
-Every configuration is a valid IK solution at its very target (compiler.ik.solve_target through
-the `Kinematics` protocol): at a pose, with its orientation when it has one; at each point of a
-transport's straight path. Among the valid solutions at a target the posture held is the one with
-the least static effort (`Kinematics.static_effort`, docs/paper.md). A target with no solution
+Every configuration is a valid IK solution at its very target (compiler.bodies.ik.solve_target
+through the `Kinematics` protocol): at a pose, with its orientation when it has one; at each point
+of a transport's straight path. Among the valid solutions at a target the posture held is the one
+with the least static effort (`Kinematics.static_effort`, docs/paper.md). A target with no solution
 makes the cost infinite with the reason in words; nothing is dropped or replaced.
 
 Anything infinite stays `None` with a reason in words; nothing here turns "impossible" into a big
@@ -34,8 +34,8 @@ from typing import Protocol
 import numpy as np
 import pinocchio as pin
 
-from compiler import fatigue
 from compiler.andor.graph import AndOrGraph
+from compiler.bodies import fatigue
 from compiler.cost_table import AgentTaskCost, CostTable, PathPoint, Reach, StepCost
 from compiler.language.spec import Agent, SkillUse, Spec, Task, Vec3
 
@@ -154,10 +154,9 @@ def pick_hand(totals: Sequence[float | None]) -> int:
 
     The tie rule, the one place it is stated: on equal totals (to `TIE`, relative) the hand the
     agent lists first in its `tcp` wins (specs/worker.asm lists `left_hand, right_hand`; a human
-    whose spec names no `tcp` gets compiler.kinematics.HUMAN_HANDS, the right hand first). When
-    every total is infinite the first listed is reported. The dexterity stage's chart of the
-    better hand (compiler.dexterity._combine) breaks ties the same way.
-    """
+    whose spec names no `tcp` gets compiler.bodies.kinematics.HUMAN_HANDS, the right hand first).
+    When every total is infinite the first listed is reported. The dexterity stage's chart of the
+    better hand (compiler.dexterity._combine) breaks ties the same way."""
     best: int | None = None
     for k, total in enumerate(totals):
         if total is None:

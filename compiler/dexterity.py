@@ -2,13 +2,13 @@
 
 Section III.B of the paper: the action's position is mapped into the agent's frame; N points are
 drawn uniformly on a sphere of radius r around it; each gets a TCP frame whose z axis is radial,
-pointing at the centre; IK is tried, and on failure the frame is turned about its z axis by the
-step until a solution is found or the turns run out. R counts the points with a valid solution.
-"IK is tried" means: from several fixed seeds (compiler.ik.start_seeds), because R is about
+pointing at the centre; IK is tried, and on failure the frame is turned about its z axis by the step
+until a solution is found or the turns run out. R counts the points with a valid solution. "IK is
+tried" means: from several fixed seeds (compiler.bodies.ik_precheck.start_seeds), because R is about
 whether a solution exists and one local IK from one seed misses some that do. A pose with an
-orientation gives every point that orientation instead of the radial one (`oriented_frames`).
-A human stands with the soles and the waist held and D is computed for each hand; which hand a
-task uses is the cost stage's choice (compiler.cost). Robots have a fixed base.
+orientation gives every point that orientation instead of the radial one (`oriented_frames`). A
+human stands with the soles and the waist held and D is computed for each hand; which hand a task
+uses is the cost stage's choice (compiler.cost). Robots have a fixed base.
 
 Beside R, a job returns every configuration the seeds reach at the pose itself (`_at_pose`):
 the candidates for the posture the effort stage holds there.
@@ -43,18 +43,12 @@ from rich.bar import Bar
 from rich.table import Table
 from rich.text import Text
 
+from compiler.base.choices import AgentKind
+from compiler.bodies.ik import PlacoIK, solve_target
+from compiler.bodies.ik_precheck import FULL, POSITION, BatchIK, start_seeds
+from compiler.bodies.ik_settings import LoopSettings, Tolerances
+from compiler.bodies.kinematics import AgentModel, Chain, rotation, transform
 from compiler.cost_table import Reach
-from compiler.ik import (
-    FULL,
-    POSITION,
-    BatchIK,
-    LoopSettings,
-    PlacoIK,
-    Tolerances,
-    solve_target,
-    start_seeds,
-)
-from compiler.kinematics import AgentKind, AgentModel, Chain, rotation, transform
 from compiler.language.spec import Placement, Settings, Vec3
 from compiler.reach_cache import ReachCache
 
@@ -91,7 +85,8 @@ class ReachProblem:
     pose: str
     kind: AgentKind
     urdf: str
-    """The URDF text (compiler.kinematics.read_urdf reads a file; the human model generates it)."""
+    """The URDF text (compiler.bodies.kinematics.read_urdf reads a file; the human model generates
+    it)."""
     base: Placement
     position: Vec3
     """m, world frame"""
@@ -128,8 +123,8 @@ class TcpReach(_Model):
     R: int
     N: int
     solutions: list[dict[str, float]]
-    """The chain's joints (rad or m) of every distinct valid IK solution that the seeds reach at
-    the pose itself, with its orientation when it has one (compiler.ik.solve_target); the other
+    """The chain's joints (rad or m) of every distinct valid IK solution that the seeds reach at the
+    pose itself, with its orientation when it has one (compiler.bodies.ik.solve_target); the other
     joints stay at the model's rest. The cost stage chooses among them (an ergonomic posture)."""
     reachable: bool
     """Whether the TCP reaches the pose's position at all: False with no solutions means out of
@@ -273,7 +268,7 @@ class _Solvers:
     batch: BatchIK
     placo: PlacoIK
     seeds: np.ndarray
-    """(LoopSettings.starts, n) chain values: compiler.ik.start_seeds"""
+    """(LoopSettings.starts, n) chain values: compiler.bodies.ik_precheck.start_seeds"""
     symmetric: tuple[_Solvers, ...] = ()
     """A human's chain with the trunk held symmetric: upright (every trunk joint at 0), and bent
     forward only (lateral bend and axial rotation at 0); the same seeds for the other joints."""
@@ -329,7 +324,7 @@ def _solvers(urdf: str, kind: AgentKind, source: str, tcp: str, tolerances: Tole
     chain = model.chain(tcp)
     symmetric: list[_Solvers] = []
     if kind == "human":
-        from compiler.human_model import TORSO_JOINTS
+        from compiler.bodies.human_model import TORSO_JOINTS
 
         for joints in (TORSO_JOINTS, tuple(j for j in TORSO_JOINTS if j != "torso_flexion")):
             held = _held(model, joints)
@@ -392,17 +387,16 @@ seeds at six Panda poses, by 2-5 %, measured)."""
 class _Turns:
     """How the turns of eq. (2) are tried for one chain at one step.
 
-    `sign` != 0: the TCP's z axis lies on the last joint's axis (compiler.ik.BatchIK.turn_sign),
-    so the frame turned by k steps is reached at q exactly when the unturned one is reached
-    with that joint at q - sign * k * step. One pre-check row per (point, seed), in a pre-check
-    whose last joint's range is widened by (T - 1) steps to take in every turn, then stands for
-    all T turns; its answer maps back to the turn that puts that joint inside its real range,
-    and placo validates that turned frame with the real limits. Exact when the step is no
-    wider than the joint's range (then the widened range has no gap); else `sign` is 0 and the
-    turns are tried one by one. On the Panda this makes an attempt one row instead of six:
-    with 12 seeds, half the work of trying the turns one by one for 9 fewer points of 3000
-    over 30 spheres (2095 vs 2104, measured).
-    """
+    `sign` != 0: the TCP's z axis lies on the last joint's axis
+    (compiler.bodies.ik_precheck.BatchIK.turn_sign), so the frame turned by k steps is reached at q
+    exactly when the unturned one is reached with that joint at q - sign * k * step. One pre-check
+    row per (point, seed), in a pre-check whose last joint's range is widened by (T - 1) steps to
+    take in every turn, then stands for all T turns; its answer maps back to the turn that puts that
+    joint inside its real range, and placo validates that turned frame with the real limits. Exact
+    when the step is no wider than the joint's range (then the widened range has no gap); else
+    `sign` is 0 and the turns are tried one by one. On the Panda this makes an attempt one row
+    instead of six: with 12 seeds, half the work of trying the turns one by one for 9 fewer points
+    of 3000 over 30 spheres (2095 vs 2104, measured)."""
 
     spins: np.ndarray
     """(T, 3, 3): the turns about z"""
@@ -567,11 +561,10 @@ def reachability(problems: Iterable[ReachProblem], *, workers: int | None = None
                  tolerances: Tolerances | None = None) -> dict[tuple[str, str], ReachResult]:
     """D for every (agent, pose) of `problems`, keyed by `(agent, pose)`.
 
-    Raises compiler.kinematics.ModelError, before any IK, for a model that cannot be loaded or
-    a TCP frame it does not have. `workers` defaults to os.cpu_count(); `cache=None` computes
-    everything afresh (`--no-cache`); `progress(done, total)` counts jobs (one per TCP and
-    distinct pose in the agent frame), cached ones included.
-    """
+    Raises compiler.bodies.kinematics.ModelError, before any IK, for a model that cannot be loaded
+    or a TCP frame it does not have. `workers` defaults to os.cpu_count(); `cache=None` computes
+    everything afresh (`--no-cache`); `progress(done, total)` counts jobs (one per TCP and distinct
+    pose in the agent frame), cached ones included."""
     tolerances = tolerances or Tolerances()
     problems = list(problems)
     plan = {p.key: (p.kind, _jobs(p, tolerances)) for p in problems}

@@ -34,7 +34,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from compiler import fatigue
+from compiler.bodies import fatigue
 from compiler.plan_view import (
     AgentInfo,
     Assignment,
@@ -358,7 +358,7 @@ class Session:
             if tau is None:
                 v = fatigue.rest(v, end - t, info.capacity, info.recovery)
             else:
-                v = fatigue.step(v, tau, end - t, info.capacity, info.recovery, info.threshold)
+                v = fatigue.integrate(v, tau, end - t, info.capacity, info.recovery, info.threshold)
             t = end
             if record is not None:
                 record.append((t, self._mean(info, v)))

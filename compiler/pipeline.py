@@ -11,9 +11,10 @@ from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
-from compiler.agents import AgentBodies, LoadedAgent, load_agent_models, reach_problems
+from compiler.agents import AgentBodies, reach_problems
 from compiler.andor.graph import AndOrGraph, build_graph
 from compiler.andor.load import load_spec
+from compiler.bodies.agents import LoadedAgent, load_agent_models
 from compiler.cost import CostBuilder, build_costs
 from compiler.cost_table import CostTable
 from compiler.dexterity import ReachResult, reachability

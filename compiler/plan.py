@@ -38,6 +38,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from compiler.andor.graph import AndOrGraph
 from compiler.base.atomic import write_text_atomic
+from compiler.base.defaults import GRAVITY
 from compiler.base.resources import display_path
 from compiler.base.safe_read import PLAN_LIMIT, JSONError, ReadError, load_json, read_bytes
 from compiler.cost_table import AgentTaskCost, CostTable, Triple
@@ -252,8 +253,6 @@ def build_plan(spec: Spec, graph: AndOrGraph, costs: CostTable, solution: Soluti
     cost stage that made the table, adds what the physical checks of verify need (the agents'
     TCPs and tracked joints); without it (a table from elsewhere) those keys stay empty.
     """
-    from compiler.agents import GRAVITY
-
     table = solution.costs if solution.fatigue == "accumulated" else costs
     agents = [
         PlanAgent(

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from compiler import fatigue
+from compiler.bodies import fatigue
 
 Weights = dict[str, float]
 """complexity, dexterity, effort: the betas of eq. (7)."""

@@ -34,7 +34,7 @@ from compiler.plan import Plan, PlanAgent, PlanPose
 from compiler.verify import Violation
 
 POSITION_TOL = 1e-3 + 1e-6
-"""m: the IK's position tolerance (compiler.ik.Tolerances), plus float slack."""
+"""m: the IK's position tolerance (compiler.bodies.ik.Tolerances), plus float slack."""
 ORIENTATION_TOL = 1e-2 + 1e-6
 """rad"""
 LIMIT_TOL = 1e-6
@@ -102,11 +102,11 @@ def physics_violations(plan: Plan) -> list[Violation]:
 
 
 def _load(agent: PlanAgent) -> _Body:
-    from compiler.kinematics import clean_urdf
+    from compiler.bodies.urdf import clean_urdf
 
     assert agent.base is not None
     if agent.kind == "human":
-        from compiler.human_model import human_urdf
+        from compiler.bodies.human_urdf import human_urdf
 
         body = agent.body
         text = human_urdf(body.height, body.mass) if body is not None else human_urdf()

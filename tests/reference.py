@@ -1,11 +1,10 @@
 """An independent reading of a plan's physics, for the tests: pinocchio and numpy only.
 
 Nothing here imports the cost stage (compiler.cost, agents, ik, dexterity, fatigue, verify_physics):
-the models are built by pinocchio from the URDF text (a human's from compiler.human_model, the
-only way to get it), forward kinematics, Jacobians and gravity are pinocchio's, the IK is a
-damped least squares loop of its own with random restarts, and eqs. (2) and (4)-(6) are written
-out again. The tests compare every number of a plan against what this module computes.
-"""
+the models are built by pinocchio from the URDF text (a human's from compiler.bodies.human_model,
+the only way to get it), forward kinematics, Jacobians and gravity are pinocchio's, the IK is a
+damped least squares loop of its own with random restarts, and eqs. (2) and (4)-(6) are written out
+again. The tests compare every number of a plan against what this module computes."""
 
 from __future__ import annotations
 
@@ -39,7 +38,7 @@ class Body:
         base[:3, :3] = pin.rpy.rpyToMatrix(*agent["base"]["rpy"])
         base[:3, 3] = agent["base"]["position"]
         if agent["kind"] == "human":
-            from compiler.human_model import human_urdf
+            from compiler.bodies.human_urdf import human_urdf
 
             body = agent["body"]
             model = pin.buildModelFromXML(human_urdf(body["height"], body["mass"]),

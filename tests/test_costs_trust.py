@@ -196,9 +196,9 @@ def test_dexterity_at_an_oriented_pose_counts_frames_of_its_orientation(
     front of it, reaches 0.1 of them where radial frames give 0.68. An independent IK on other
     random points agrees within 0.12, there and at the cell's pose b."""
     from compiler.base.diagnostics import Span
+    from compiler.bodies.urdf import read_urdf
     from compiler.dexterity import ReachProblem
     from compiler.dexterity import reachability as index
-    from compiler.kinematics import read_urdf
     from compiler.language.spec import Placement
 
     span = Span(file="t.asm", line=1, column=1, end_line=1, end_column=2)
@@ -328,10 +328,11 @@ def test_ur5_reachability_counts_what_an_independent_ik_reaches() -> None:
     """At control_box's hinge, on the index's own sphere frames: an IK of its own (angles wrapped
     into one turn, 20 random starts per frame and turn) reaches 94 of 100; the index must not
     miss more than one of them (one IK run per seed over +-2 pi found 88)."""
-    from compiler.agents import load_agent_models, reach_problems
+    from compiler.agents import reach_problems
+    from compiler.bodies.agents import load_agent_models
+    from compiler.bodies.ik_settings import Tolerances
     from compiler.dexterity import _jobs, sphere_frames, turns
     from compiler.dexterity import reachability as index
-    from compiler.ik import Tolerances
 
     spec = _spec("ur5")
     (problem,) = [p for p in reach_problems(spec, load_agent_models(spec))

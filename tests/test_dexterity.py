@@ -18,6 +18,11 @@ import pytest
 from rich.console import Console
 
 from compiler.base.diagnostics import Span
+from compiler.bodies.human_urdf import human_urdf
+from compiler.bodies.ik_precheck import start_seeds
+from compiler.bodies.ik_settings import LoopSettings, Tolerances
+from compiler.bodies.kinematics import AgentModel, transform
+from compiler.bodies.urdf import read_urdf
 from compiler.cost_table import Reach
 from compiler.dexterity import (
     ReachProblem,
@@ -31,9 +36,6 @@ from compiler.dexterity import (
     sphere_frames,
     turns,
 )
-from compiler.human_model import human_urdf
-from compiler.ik import LoopSettings, Tolerances, start_seeds
-from compiler.kinematics import AgentModel, read_urdf, transform
 from compiler.language.spec import Placement
 from compiler.reach_cache import ENV_DIR, ReachCache, default_directory
 
@@ -270,7 +272,7 @@ def brute_force_reach(problem: ReachProblem, restarts: int = 30, steps: int = 20
     Per point and turn: damped least squares from the ready posture, then from up to `restarts`
     uniform random configurations (seeded: the same every run), each until the TCP is within
     the tolerances (1 mm, 0.01 rad) with every joint inside its limits, or the error stops
-    falling (under 1 % in 20 steps), or `steps` run out. Independent of compiler.ik: another
+    falling (under 1 % in 20 steps), or `steps` run out. Independent of compiler.bodies.ik: another
     Jacobian (pinocchio's), another loop, many more starts.
     """
     (job,) = _jobs(problem, Tolerances())

@@ -12,8 +12,9 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from compiler.agents import GRAVITY, AgentBodies, load_agent_models
+from compiler.agents import GRAVITY, AgentBodies
 from compiler.andor.load import load_spec
+from compiler.bodies.agents import load_agent_models
 from compiler.pipeline import Analysis, analyse
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -9,7 +9,15 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from compiler.fatigue import Profile, Segment, effort_term, mean_fatigue, rest, run, step
+from compiler.bodies.fatigue import (
+    Profile,
+    Segment,
+    effort_term,
+    integrate,
+    mean_fatigue,
+    rest,
+    run,
+)
 
 
 def _integrate(v0: float, tau: float, dt: float, c: float, r: float, th: float) -> float:
@@ -41,7 +49,7 @@ def _integrate(v0: float, tau: float, dt: float, c: float, r: float, th: float) 
 def test_closed_form_matches_numerical_integration(
     v0: float, tau: float, dt: float, c: float, r: float, th: float
 ) -> None:
-    closed = step(np.array([v0]), np.array([tau]), dt, np.array([c]), r, np.array([th]))[0]
+    closed = integrate(np.array([v0]), np.array([tau]), dt, np.array([c]), r, np.array([th]))[0]
     assert closed == pytest.approx(_integrate(v0, tau, dt, c, r, th), abs=1e-9)
 
 
@@ -71,7 +79,8 @@ def test_recovery_while_waiting_has_time_constant_c_over_r() -> None:
 
 
 def test_torque_below_threshold_recovers() -> None:
-    v = step(np.array([0.4]), np.array([2.0]), 10.0, np.array([100.0]), 2.0, np.array([5.0]))[0]
+    v = integrate(np.array([0.4]), np.array([2.0]), 10.0, np.array([100.0]), 2.0,
+                  np.array([5.0]))[0]
     assert v == pytest.approx(0.4 * math.exp(-0.2))
 
 

@@ -12,23 +12,28 @@ import pinocchio as pin
 import placo
 import pytest
 
-from compiler.anthropometry import (
+from compiler.bodies.anthropometry import (
     JOINT_RANGE,
     JOINT_STRENGTH,
     ROM_SOURCES,
     WINTER_FRACTIONS,
     length_fraction,
 )
-from compiler.human_model import (
+from compiler.bodies.human_model import (
     ARM_JOINTS,
     FRAMES,
     JOINT_NAMES,
     LEG_JOINTS,
     generic_name,
-    human_urdf,
-    model_human_command,
-    write_human_urdf,
 )
+from compiler.bodies.human_urdf import human_urdf, write_human_urdf
+from compiler.cli import main
+
+
+def model_human_command(height: float, mass: float, output: str | None) -> int:
+    """`rolecast model human` as a user types it (exit status back)."""
+    return main(["model", "human", "--height", repr(height), "--mass", repr(mass),
+                 *(["-o", output] if output else [])])
 
 ROOT = Path(__file__).resolve().parents[1]
 SIZES = [(1.55, 50.0), (1.75, 75.0), (1.95, 110.0)]

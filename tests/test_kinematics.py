@@ -9,9 +9,11 @@ import numpy as np
 import pytest
 
 from compiler.base.diagnostics import Span
-from compiler.human_model import human_urdf
-from compiler.ik import LoopSettings, PlacoIK, Tolerances
-from compiler.kinematics import AgentModel, ModelError, clean_urdf, read_urdf, transform
+from compiler.bodies.human_urdf import human_urdf
+from compiler.bodies.ik import PlacoIK
+from compiler.bodies.ik_settings import LoopSettings, Tolerances
+from compiler.bodies.kinematics import AgentModel, transform
+from compiler.bodies.urdf import ModelError, clean_urdf, read_urdf
 from compiler.language.spec import Placement
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -304,7 +306,7 @@ def test_the_batched_kinematics_agree_with_pinocchio() -> None:
     """The pre-check's own FK and Jacobian, on prismatic and unaligned axes, match pinocchio."""
     import pinocchio as pin
 
-    from compiler.ik import BatchIK
+    from compiler.bodies.ik_precheck import BatchIK
 
     model = AgentModel(SLIDER, "robot")
     chain = model.chain("tool")

@@ -16,7 +16,6 @@ with zero rate, and it would never recover while an agent waits between tasks.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -45,7 +44,7 @@ class Profile:
         return sum(s.duration for s in self.segments)
 
 
-def step(
+def integrate(
     v0: np.ndarray,
     tau: np.ndarray,
     dt: float,
@@ -77,7 +76,7 @@ def run(
     out: list[np.ndarray] = []
     v = v0
     for segment in profile.segments:
-        v = step(v, np.asarray(segment.tau), segment.duration, capacity, recovery, threshold)
+        v = integrate(v, np.asarray(segment.tau), segment.duration, capacity, recovery, threshold)
         out.append(v)
     return out
 
@@ -93,11 +92,3 @@ def effort_term(v: float) -> float:
         return float("inf")
     return abs(float(np.log1p(-v)))
 
-
-def per_joint(values: Sequence[float], count: int) -> np.ndarray:
-    """One value for every joint from one value for all, or one per joint."""
-    if len(values) == 1:
-        return np.full(count, float(values[0]))
-    if len(values) != count:
-        raise ValueError(f"expected 1 or {count} values, got {len(values)}")
-    return np.asarray(values, dtype=float)

@@ -2,7 +2,7 @@
 
 The paper treats the worker "in the same way as the model of a floating-base humanoid robot": a
 kinematic tree whose link lengths and joint limits come from anthropometric tables. Every number
-used here comes from `compiler.anthropometry`, which names its source; this module only turns
+used here comes from `compiler.bodies.anthropometry`, which names its source; this module only turns
 those fractions of stature H and body mass M into links, joints and frames.
 
 Degrees of freedom (31 revolute joints)
@@ -68,24 +68,18 @@ everyone: the generator takes stature and mass only.
 from __future__ import annotations
 
 import math
-import sys
-import textwrap
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from compiler.anthropometry import (
-    CLINICAL_NORMS,
-    DE_LEVA_1996,
+from compiler.base.defaults import HEIGHT_RANGE_M, MASS_RANGE_KG
+from compiler.bodies.anthropometry import (
     DE_LEVA_MALE,
     HEEL_BEHIND_ANKLE,
-    HUMAN_GAZEBO,
-    JARIC_2002,
     JOINT_RANGE,
     JOINT_SPEED_RAD_S,
     JOINT_STRENGTH,
     PALM_TCP_FRACTION,
     STRENGTH_MASS_KG,
-    WINTER_2009,
     WINTER_FRACTIONS,
     length_fraction,
 )
@@ -115,11 +109,6 @@ JOINT_NAMES: tuple[str, ...] = (
 
 FRAMES: tuple[str, ...] = ("waist", "left_foot", "right_foot", "left_hand", "right_hand",
                            "head_top")
-
-HEIGHT_RANGE_M = (1.0, 2.3)
-MASS_RANGE_KG = (30.0, 200.0)
-"""Sizes the generator accepts: the tables are adult means, and far outside these ranges the
-proportional scaling stops describing a person."""
 
 Vector = tuple[float, float, float]
 
@@ -173,7 +162,7 @@ class Body:
 
 @dataclass(frozen=True)
 class Joint:
-    """A URDF joint; its child link is massless unless `_bodies` gives it a Body."""
+    """A URDF joint; its child link is massless unless `body_links` gives it a Body."""
 
     name: str
     parent: str
@@ -243,7 +232,6 @@ def check_body(height: float, mass: float) -> None:
 
 
 # -- inertial parameters ------------------------------------------------------------------------
-
 _TOTAL_PCT = DE_LEVA_MALE["head"].mass_pct + sum(
     DE_LEVA_MALE[s].mass_pct for s in ("upper_trunk", "mid_trunk", "lower_trunk")
 ) + 2 * sum(
@@ -306,7 +294,7 @@ def _com_below(segment: str, height: float) -> float:
     return -DE_LEVA_MALE[segment].com_pct / 100 * length_fraction(segment) * height
 
 
-def _bodies(dim: Dimensions, body_mass: float) -> dict[str, Body]:
+def body_links(dim: Dimensions, body_mass: float) -> dict[str, Body]:
     h = dim.height
     lower = DE_LEVA_MALE["lower_trunk"]
     length_low = length_fraction("lower_trunk") * h
@@ -332,8 +320,6 @@ def _bodies(dim: Dimensions, body_mass: float) -> dict[str, Body]:
 
 
 # -- kinematic tree -----------------------------------------------------------------------------
-
-
 def _chain(parent: str, joints: Sequence[str], body: str, xyz: Vector) -> list[Joint]:
     """Joints that meet at one point: the first is placed at `xyz`, massless links between."""
     out = []
@@ -380,7 +366,7 @@ def _neck(dim: Dimensions) -> list[Joint]:
     ]
 
 
-def _tree(dim: Dimensions) -> list[Joint]:
+def joint_tree(dim: Dimensions) -> list[Joint]:
     """Every joint, in JOINT_NAMES order (the order the URDF parsers number them in)."""
     return [
         Joint("waist_joint", "pelvis", "waist", (0.0, 0.0, dim.hip)),
@@ -393,21 +379,7 @@ def _tree(dim: Dimensions) -> list[Joint]:
     ]
 
 
-# -- URDF text ----------------------------------------------------------------------------------
-
-
-def _num(value: float) -> str:
-    """Stable text for a number: 12 significant digits, no negative zero."""
-    if abs(value) < 5e-13:
-        return "0"
-    return f"{value:.12g}"
-
-
-def _vec(v: Sequence[float]) -> str:
-    return " ".join(_num(x) for x in v)
-
-
-def _limits(joint: str, body_mass: float) -> tuple[float, float, float, float]:
+def joint_limits(joint: str, body_mass: float) -> tuple[float, float, float, float]:
     """(lower, upper, effort, velocity) of a revolute joint, from the cited tables.
 
     The effort limit is the weaker direction's peak isometric moment, the moment the joint can
@@ -419,109 +391,3 @@ def _limits(joint: str, body_mass: float) -> tuple[float, float, float, float]:
     effort = min(strength.positive_nm, strength.negative_nm) * body_mass / STRENGTH_MASS_KG
     speed = JOINT_SPEED_RAD_S[generic.split("_")[0]]
     return (-math.radians(rom.negative_deg), math.radians(rom.positive_deg), effort, speed)
-
-
-_SOURCES = (
-    ("segment lengths, masses, centres of mass, radii of gyration", DE_LEVA_1996),
-    ("ankle height, hip and shoulder widths, hand length, elbow height", WINTER_2009),
-    ("ranges of motion", f"{CLINICAL_NORMS}; {HUMAN_GAZEBO}"),
-    ("effort limits", "peak isometric moments of compiler/anthropometry.py JOINT_STRENGTH (most "
-     f"marked there as estimates), scaled by body mass after {JARIC_2002}"),
-    ("velocity limits", "estimates (compiler/anthropometry.py JOINT_SPEED_RAD_S)"),
-)
-
-
-def _header(height: float, mass: float) -> list[str]:
-    """The XML comment that says what the file is and where every number comes from."""
-    lines = [
-        '<?xml version="1.0"?>',
-        "<!--",
-        "  rolecast human worker model: 31 revolute DOF (legs 2 x 6, arms 2 x 7, torso 3, neck 2),",
-        f"  stature {_num(height)} m, body mass {_num(mass)} kg; generated by "
-        "compiler/human_model.py",
-        f"  (rolecast model human, height {_num(height)}, mass {_num(mass)}); do not edit by hand.",
-        "  x forward, y left, z up; standing on z = 0 with the floating base at the identity.",
-        "  Frames: waist, left_foot/right_foot (soles), left_hand/right_hand (palm TCP, z out of",
-        "  the palm), head_top (vertex).",
-        "  Sources:",
-    ]
-    for what, source in _SOURCES:
-        lines += textwrap.wrap(f"{what}: {source}", width=96, initial_indent="    ",
-                               subsequent_indent="      ", break_on_hyphens=False)
-    return [*lines, "-->"]
-
-
-def _link_xml(name: str, body: Body | None) -> list[str]:
-    if body is None:
-        return [f'  <link name="{name}"/>']
-    ixx, iyy, izz = body.inertia
-    return [
-        f'  <link name="{name}">',
-        "    <inertial>",
-        f'      <origin xyz="{_vec(body.com)}" rpy="0 0 0"/>',
-        f'      <mass value="{_num(body.mass)}"/>',
-        f'      <inertia ixx="{_num(ixx)}" ixy="0" ixz="0" iyy="{_num(iyy)}" iyz="0" '
-        f'izz="{_num(izz)}"/>',
-        "    </inertial>",
-        "  </link>",
-    ]
-
-
-def _joint_xml(joint: Joint, body_mass: float) -> list[str]:
-    kind = "fixed" if joint.axis is None else "revolute"
-    lines = [
-        f'  <joint name="{joint.name}" type="{kind}">',
-        f'    <parent link="{joint.parent}"/>',
-        f'    <child link="{joint.child}"/>',
-        f'    <origin xyz="{_vec(joint.xyz)}" rpy="{_vec(joint.rpy)}"/>',
-    ]
-    if joint.axis is not None:
-        lower, upper, effort, velocity = _limits(joint.name, body_mass)
-        lines += [
-            f'    <axis xyz="{_vec(joint.axis)}"/>',
-            f'    <limit lower="{_num(lower)}" upper="{_num(upper)}" effort="{_num(effort)}" '
-            f'velocity="{_num(velocity)}"/>',
-        ]
-    lines.append("  </joint>")
-    return lines
-
-
-def human_urdf(height: float = 1.75, mass: float = 75.0) -> str:
-    """The URDF text of a worker of this stature (m) and body mass (kg); same inputs, same text."""
-    check_body(height, mass)
-    dim = Dimensions.of(height)
-    bodies = _bodies(dim, mass)
-    lines = [*_header(height, mass), '<robot name="rolecast_human">']
-    lines += _link_xml("pelvis", bodies["pelvis"])
-    for joint in _tree(dim):
-        lines += _joint_xml(joint, mass)
-        lines += _link_xml(joint.child, bodies.get(joint.child))
-    lines.append("</robot>")
-    return "\n".join(lines) + "\n"
-
-
-def write_human_urdf(path: str, height: float, mass: float) -> None:
-    """Write the model so that a reader sees the old file or the new one, never half of either."""
-    from compiler.base.atomic import write_text_atomic
-
-    write_text_atomic(path, human_urdf(height, mass))
-
-
-def model_human_command(height: float, mass: float, output: str | None) -> int:
-    """`rolecast model human`: 0 written, 2 a stature or mass out of range, 1 cannot write."""
-    try:
-        check_body(height, mass)
-    except ValueError as error:
-        print(f"rolecast: error: {error}", file=sys.stderr)
-        return 2
-    if output is None or output == "-":
-        sys.stdout.write(human_urdf(height, mass))
-        return 0
-    try:
-        write_human_urdf(output, height, mass)
-    except OSError as error:  # compiler.base.atomic.WriteError says which file and why
-        reason = str(error) if error.strerror is None else (
-            f"cannot write {output}: {error.strerror.lower()}")
-        print(f"rolecast: error: {reason}", file=sys.stderr)
-        return 1
-    return 0
