@@ -40,16 +40,11 @@ from compiler.bodies.human_urdf import human_urdf  # noqa: E402
 from compiler.bodies.ik_settings import Tolerances  # noqa: E402
 from compiler.bodies.kinematics import AgentModel  # noqa: E402
 from compiler.bodies.urdf import read_urdf  # noqa: E402
-from compiler.dexterity import (  # noqa: E402
-    ReachProblem,
-    _about_z,
-    _jobs,
-    _solvers,
-    reachability,
-    sphere_frames,
-    turns,
-)
 from compiler.language.spec import Placement  # noqa: E402
+from compiler.reach.pool import jobs_of, reachability  # noqa: E402
+from compiler.reach.problem import ReachProblem  # noqa: E402
+from compiler.reach.sampling import about_z, sphere_frames, turns  # noqa: E402
+from compiler.reach.solvers import chain_solvers  # noqa: E402
 
 SPAN = Span(file="bench", line=1, column=1, end_line=1, end_column=1)
 COBOT = Placement(position=(0.0, 0.0, 0.0), span=SPAN)
@@ -114,8 +109,8 @@ def median_ms(problem: ReachProblem, repeats: int) -> tuple[float, float, int]:
 def reference(problem: ReachProblem, repeats: int) -> tuple[float, int]:
     """placo alone: every (point, turn) from the rest pose, no pre-check (both hands: the max)."""
     best_r, total = 0, 0.0
-    for job in _jobs(problem, Tolerances()):
-        s = _solvers(job.urdf, job.kind, job.source, job.tcp, job.tolerances, job.loop)
+    for job in jobs_of(problem, Tolerances()):
+        s = chain_solvers(job.urdf, job.kind, job.source, job.tcp, job.tolerances, job.loop)
         points, frames = sphere_frames(np.asarray(job.centre), job.radius, job.samples, job.seed)
         times = []
         for _ in range(max(1, repeats // 5)):
@@ -123,7 +118,7 @@ def reference(problem: ReachProblem, repeats: int) -> tuple[float, int]:
             for point, frame in zip(points, frames, strict=True):
                 for k in range(turns(job.step)):
                     target = np.eye(4)
-                    target[:3, :3], target[:3, 3] = frame @ _about_z(k * job.step), point
+                    target[:3, :3], target[:3, 3] = frame @ about_z(k * job.step), point
                     if s.placo.solve(target) is not None:
                         reached += 1
                         break

@@ -20,36 +20,8 @@ from compiler.base.defaults import GRAVITY
 from compiler.bodies.agents import LoadedAgent, chain_joints
 from compiler.bodies.ik import PlacoPairIK
 from compiler.bodies.kinematics import transform
-from compiler.dexterity import ReachProblem, ReachResult, TcpReach
 from compiler.language.spec import Spec, Vec3
-
-
-def reach_problems(spec: Spec, loaded: Mapping[str, LoadedAgent]) -> list[ReachProblem]:
-    """One problem per (agent, pose) that any task's chain uses."""
-    poses: list[str] = []
-    for task in spec.tasks():
-        for use in task.chain:
-            if use.pose is not None and use.pose not in poses:
-                poses.append(use.pose)
-    problems: list[ReachProblem] = []
-    for name, entry in loaded.items():
-        for pose_name in poses:
-            pose = spec.poses[pose_name]
-            problems.append(
-                ReachProblem.from_settings(
-                    spec.settings,
-                    agent=name,
-                    pose=pose_name,
-                    kind=entry.agent.kind,
-                    urdf=entry.urdf,
-                    base=entry.agent.base,
-                    position=pose.placement.position,
-                    rpy=pose.placement.rpy if pose.oriented else None,
-                    tcp=entry.tcps,
-                    source=entry.source,
-                )
-            )
-    return problems
+from compiler.reach.problem import ReachResult, TcpReach
 
 
 class AgentBodies:
@@ -111,7 +83,7 @@ class AgentBodies:
         """
         from compiler.bodies.ik import pair_solutions
         from compiler.bodies.ik_settings import LoopSettings, Tolerances
-        from compiler.dexterity import _solvers, candidates
+        from compiler.reach.solvers import candidates, chain_solvers
 
         entry = self.loaded[agent]
         world_to_agent = np.linalg.inv(transform(entry.agent.base))
@@ -124,7 +96,7 @@ class AgentBodies:
                 answer = self.pose_reach(agent, pose, tcp)
                 singles.append([model.q_vector(values) for values in answer.solutions])
                 continue
-            s = _solvers(entry.urdf, entry.agent.kind, entry.source, tcp, Tolerances(),
+            s = chain_solvers(entry.urdf, entry.agent.kind, entry.source, tcp, Tolerances(),
                          LoopSettings())
             singles.append(candidates(s, local, local_rotation))
         if len(tcps) == 1:
@@ -232,8 +204,8 @@ def rotation_of(rpy: Vec3) -> np.ndarray:
 @lru_cache(maxsize=8)
 def _pair_solver(urdf: str, kind: AgentKind, source: str, tcps: tuple[str, ...]) -> PlacoPairIK:
     from compiler.bodies.ik_settings import LoopSettings, Tolerances
-    from compiler.dexterity import _agent
+    from compiler.reach.solvers import agent_model
 
-    model = _agent(urdf, kind, source)
+    model = agent_model(urdf, kind, source)
     return PlacoPairIK(model, (model.chain(tcps[0]), model.chain(tcps[1])), Tolerances(),
                        LoopSettings())

@@ -365,7 +365,7 @@ def cmd_run(args: argparse.Namespace) -> int:
 
 
 def cmd_cache_clear(args: argparse.Namespace) -> int:
-    from compiler.reach_cache import ReachCache
+    from compiler.reach.cache import ReachCache
 
     cache = ReachCache()
     removed = cache.clear()

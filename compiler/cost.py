@@ -156,7 +156,7 @@ def pick_hand(totals: Sequence[float | None]) -> int:
     agent lists first in its `tcp` wins (specs/worker.asm lists `left_hand, right_hand`; a human
     whose spec names no `tcp` gets compiler.bodies.kinematics.HUMAN_HANDS, the right hand first).
     When every total is infinite the first listed is reported. The dexterity stage's chart of the
-    better hand (compiler.dexterity._combine) breaks ties the same way."""
+    better hand (compiler.reach.pool._combine) breaks ties the same way."""
     best: int | None = None
     for k, total in enumerate(totals):
         if total is None:

@@ -11,16 +11,17 @@ from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
-from compiler.agents import AgentBodies, reach_problems
+from compiler.agents import AgentBodies
 from compiler.andor.graph import AndOrGraph, build_graph
 from compiler.andor.load import load_spec
 from compiler.bodies.agents import LoadedAgent, load_agent_models
 from compiler.cost import CostBuilder, build_costs
 from compiler.cost_table import CostTable
-from compiler.dexterity import ReachResult, reachability
 from compiler.language.spec import Spec
 from compiler.plan import Plan, build_plan
-from compiler.reach_cache import ReachCache
+from compiler.reach.cache import ReachCache
+from compiler.reach.pool import reachability
+from compiler.reach.problem import ReachResult, reach_problems
 from compiler.solve import Pin, Recost, Solution, TimedSequence, solve
 
 Progress = Callable[[str, int, int], None]

@@ -197,9 +197,9 @@ def test_dexterity_at_an_oriented_pose_counts_frames_of_its_orientation(
     random points agrees within 0.12, there and at the cell's pose b."""
     from compiler.base.diagnostics import Span
     from compiler.bodies.urdf import read_urdf
-    from compiler.dexterity import ReachProblem
-    from compiler.dexterity import reachability as index
     from compiler.language.spec import Placement
+    from compiler.reach.pool import reachability as index
+    from compiler.reach.problem import ReachProblem
 
     span = Span(file="t.asm", line=1, column=1, end_line=1, end_column=2)
     up = ReachProblem(agent="cobot", pose="up", kind="robot",
@@ -328,17 +328,18 @@ def test_ur5_reachability_counts_what_an_independent_ik_reaches() -> None:
     """At control_box's hinge, on the index's own sphere frames: an IK of its own (angles wrapped
     into one turn, 20 random starts per frame and turn) reaches 94 of 100; the index must not
     miss more than one of them (one IK run per seed over +-2 pi found 88)."""
-    from compiler.agents import reach_problems
     from compiler.bodies.agents import load_agent_models
     from compiler.bodies.ik_settings import Tolerances
-    from compiler.dexterity import _jobs, sphere_frames, turns
-    from compiler.dexterity import reachability as index
+    from compiler.reach.pool import jobs_of
+    from compiler.reach.pool import reachability as index
+    from compiler.reach.problem import reach_problems
+    from compiler.reach.sampling import sphere_frames, turns
 
     spec = _spec("ur5")
     (problem,) = [p for p in reach_problems(spec, load_agent_models(spec))
                   if p.agent == "ur" and p.pose == "hinge"]
     ours = index([problem], workers=1)[problem.key]
-    (job,) = _jobs(problem, Tolerances())
+    (job,) = jobs_of(problem, Tolerances())
     # The job's centre is in the UR5's own frame: the model at the origin.
     body = Body.of({"kind": "robot", "name": "ur", "urdf": "robots/ur5.urdf",
                     "base": {"position": [0.0, 0.0, 0.0], "rpy": [0.0, 0.0, 0.0]}})

@@ -15,7 +15,6 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
-from rich.console import Console
 
 from compiler.base.diagnostics import Span
 from compiler.bodies.human_urdf import human_urdf
@@ -23,21 +22,13 @@ from compiler.bodies.ik_precheck import start_seeds
 from compiler.bodies.ik_settings import LoopSettings, Tolerances
 from compiler.bodies.kinematics import AgentModel, transform
 from compiler.bodies.urdf import read_urdf
-from compiler.cost_table import Reach
-from compiler.dexterity import (
-    ReachProblem,
-    ReachResult,
-    _about_z,
-    _jobs,
-    _solvers,
-    _Turns,
-    reachability,
-    reachability_chart,
-    sphere_frames,
-    turns,
-)
 from compiler.language.spec import Placement
-from compiler.reach_cache import ENV_DIR, ReachCache, default_directory
+from compiler.reach.cache import ENV_DIR, ReachCache, default_directory
+from compiler.reach.pool import jobs_of, reachability
+from compiler.reach.problem import ReachProblem, ReachResult
+from compiler.reach.sampling import about_z, sphere_frames, turns
+from compiler.reach.search import Turns
+from compiler.reach.solvers import chain_solvers
 
 ROOT = Path(__file__).resolve().parent.parent
 SPAN = Span(file="test.asm", line=2, column=1, end_line=2, end_column=2)
@@ -222,22 +213,6 @@ def test_sphere_frames_point_their_z_axis_at_the_centre() -> None:
     assert turns(math.radians(60)) == 6 and turns(math.radians(50)) == 8
 
 
-def test_the_chart_shows_every_pose_and_agent(paper: dict) -> None:
-    console = Console(width=100, record=True)
-    console.print(reachability_chart(paper))
-    text = console.export_text()
-    for pose in [*STORAGE, "bench"]:
-        assert pose in text
-    assert "cobot" in text and "operator (" in text
-    assert reachability_chart({k: v.to_reach() for k, v in paper.items()}) is not None
-
-
-def test_a_result_converts_to_the_cost_table_reach(paper: dict) -> None:
-    reach = paper[("operator", "bench")].to_reach()
-    assert isinstance(reach, Reach)
-    assert reach.hand in ("left", "right") and reach.q
-
-
 @pytest.mark.skipif(os.cpu_count() == 1, reason="needs two cores to make a pool worthwhile")
 def test_a_pool_of_workers_gives_the_serial_answer() -> None:
     problems = [cobot(f"p{i}", (0.4 + 0.05 * i, 0.1, 0.3), samples=8) for i in range(4)]
@@ -275,7 +250,7 @@ def brute_force_reach(problem: ReachProblem, restarts: int = 30, steps: int = 20
     falling (under 1 % in 20 steps), or `steps` run out. Independent of compiler.bodies.ik: another
     Jacobian (pinocchio's), another loop, many more starts.
     """
-    (job,) = _jobs(problem, Tolerances())
+    (job,) = jobs_of(problem, Tolerances())
     model = pin.buildModelFromXML(problem.urdf)
     data = model.createData()
     frame = model.getFrameId(job.tcp)
@@ -344,9 +319,9 @@ def test_the_turns_fold_into_the_panda_s_last_joint_exactly() -> None:
     """A pre-check answer in the widened range maps back to a turn the real limits allow, with
     the very TCP frame; a human hand's TCP is not on its last axis, so its turns stay apart."""
     tol = Tolerances()
-    panda = _solvers(PANDA, "robot", "panda", "panda_hand_tcp", tol, LoopSettings())
-    spins = np.stack([_about_z(k * math.pi / 3) for k in range(6)])
-    folded = _Turns.of(panda, spins, math.pi / 3)
+    panda = chain_solvers(PANDA, "robot", "panda", "panda_hand_tcp", tol, LoopSettings())
+    spins = np.stack([about_z(k * math.pi / 3) for k in range(6)])
+    folded = Turns.of(panda, spins, math.pi / 3)
     assert folded.sign == 1 and folded.batch.lower[-1] < panda.chain.lower[-1] - 5.0
     rng = np.random.default_rng(1)
     wide = folded.batch.lower + rng.random((200, 7)) * (folded.batch.upper - folded.batch.lower)
@@ -358,10 +333,10 @@ def test_the_turns_fold_into_the_panda_s_last_joint_exactly() -> None:
         real_rot, real_pos, _, _ = panda.batch.forward(q[None])
         assert np.allclose(real_rot[0], turned, atol=1e-9)
         assert np.allclose(real_pos[0], pos[i], atol=1e-12)
-    hand = _solvers(HUMAN, "human", "human", "right_hand", tol, LoopSettings())
-    assert _Turns.of(hand, spins, math.pi / 3).sign == 0
+    hand = chain_solvers(HUMAN, "human", "human", "right_hand", tol, LoopSettings())
+    assert Turns.of(hand, spins, math.pi / 3).sign == 0
 
 
 def test_the_number_of_seeds_is_part_of_the_cache_key() -> None:
-    (job,) = _jobs(cobot("front", (0.5, 0.0, 0.3)), Tolerances())
+    (job,) = jobs_of(cobot("front", (0.5, 0.0, 0.3)), Tolerances())
     assert replace(job, loop=LoopSettings(starts=1)).key != job.key

@@ -164,7 +164,7 @@ class BatchIK:
         sign * phi: with the joint's frame turned so that its axis is z, the constant transform
         after it is a turn about z and a shift along z, which commutes with Rz. The arms of
         this project (the Panda's hand TCP, the UR5's tool0) are built this way; a human hand
-        is not. compiler/dexterity.py uses it to solve all turns of eq. (2) as one problem.
+        is not. compiler/reach/search.py uses it to solve all turns of eq. (2) as one problem.
         """
         if self._prismatic[-1]:
             return 0

@@ -35,6 +35,14 @@ TCP_NAMES = ("tcp", "tool0", "flange", "ee_link", "eef", "end_effector", "tool_l
 the tool centre point, then the flange (UR's `tool0`), the end effector, the gripper, the hand."""
 
 
+def hand_of(kind: AgentKind, tcp: str) -> str | None:
+    """A human's TCP as a hand ('left', 'right', or the frame's name when it is neither); None
+    for a robot."""
+    if kind != "human":
+        return None
+    return "left" if "left" in tcp else "right" if "right" in tcp else tcp
+
+
 def _ends_with_word(name: str, word: str) -> bool:
     """`name` is `word` or ends with `_word`: `right_gripper` has the word gripper,
     `r_gripper_r_finger` does not."""

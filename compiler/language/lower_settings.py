@@ -23,7 +23,7 @@ from compiler.language.values import Lowering, tokens_of, trees_of, unit_of
 
 
 def _turns(step: float) -> int:
-    """Attempts per point at this step (compiler.dexterity.turns, without importing numpy)."""
+    """Attempts per point at this step (compiler.reach.sampling.turns, without importing numpy)."""
     return max(1, math.ceil(2.0 * math.pi / step - 1e-9))
 
 

@@ -1,0 +1,173 @@
+"""Agent dexterity: the reachability index D = R / N of eq. (2), for every (agent, action pose).
+
+Section III.B of the paper: the action's position is mapped into the agent's frame; N points are
+drawn uniformly on a sphere of radius r around it; each gets a TCP frame whose z axis is radial,
+pointing at the centre; IK is tried, and on failure the frame is turned about its z axis by the step
+until a solution is found or the turns run out. R counts the points with a valid solution. "IK is
+tried" means: from several fixed seeds (compiler.bodies.ik_precheck.start_seeds), because R is about
+whether a solution exists and one local IK from one seed misses some that do. A pose with an
+orientation gives every point that orientation instead of the radial one (`oriented_frames`). A
+human stands with the soles and the waist held and D is computed for each hand; which hand a task
+uses is the cost stage's choice (compiler.cost). Robots have a fixed base.
+
+Beside R, a job returns every configuration the seeds reach at the pose itself (`_at_pose`):
+the candidates for the posture the effort stage holds there.
+
+Work is split into jobs, one per (agent model, TCP, pose in the agent frame): a job's answer
+depends on nothing else, so jobs run in a process pool in any order and are cached on disk under
+a hash of their inputs; the sampling seed of a job is derived from the spec's seed and the pose,
+never from the order of the jobs, so the number of workers cannot change a result.
+"""
+
+from __future__ import annotations
+
+import os
+import threading
+from collections.abc import Iterable
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures.process import BrokenProcessPool
+from multiprocessing import get_context
+from multiprocessing.context import BaseContext
+
+from pydantic import ValidationError
+
+from compiler.base.choices import AgentKind
+from compiler.bodies.ik_settings import Tolerances
+from compiler.bodies.kinematics import AgentModel, hand_of
+from compiler.reach.cache import ReachCache
+from compiler.reach.problem import (
+    Job,
+    ReachProblem,
+    ReachProgress,
+    ReachResult,
+    TcpReach,
+    in_agent_frame,
+    sampling_seed,
+)
+from compiler.reach.search import solve_job
+from compiler.reach.solvers import agent_model
+
+
+def jobs_of(problem: ReachProblem, tolerances: Tolerances) -> list[Job]:
+    """One job per TCP; loading the model here raises a ModelError before any IK runs."""
+    model = agent_model(problem.urdf, problem.kind, problem.source)
+    tcps = problem.tcp or model.default_tcp()
+    for tcp in tcps:
+        model.chain(tcp)
+    centre, orientation = in_agent_frame(problem)
+    seed = sampling_seed(problem.seed, centre, problem.radius, problem.samples)
+    return [Job(problem.urdf, problem.kind, problem.source, tcp, centre, orientation,
+                 problem.radius, problem.samples, problem.step, seed, tolerances)
+            for tcp in tcps]
+
+
+def reachability(problems: Iterable[ReachProblem], *, workers: int | None = None,
+                 cache: ReachCache | None = None, progress: ReachProgress | None = None,
+                 tolerances: Tolerances | None = None) -> dict[tuple[str, str], ReachResult]:
+    """D for every (agent, pose) of `problems`, keyed by `(agent, pose)`.
+
+    Raises compiler.bodies.kinematics.ModelError, before any IK, for a model that cannot be loaded
+    or a TCP frame it does not have. `workers` defaults to os.cpu_count(); `cache=None` computes
+    everything afresh (`--no-cache`); `progress(done, total)` counts jobs (one per TCP and distinct
+    pose in the agent frame), cached ones included."""
+    tolerances = tolerances or Tolerances()
+    problems = list(problems)
+    plan = {p.key: (p.kind, jobs_of(p, tolerances)) for p in problems}
+    unique = {job.key: job for _, jobs in plan.values() for job in jobs}
+    answers: dict[str, TcpReach] = {}
+    if cache is not None:
+        for key in unique:
+            stored = cache.get(key)
+            if stored is None:
+                continue
+            try:
+                answers[key] = TcpReach.model_validate(stored)
+            except ValidationError:
+                pass  # not what we wrote: recompute and overwrite it
+    done, total = len(answers), len(unique)
+    if progress is not None:
+        progress(done, total)
+    missing = [job for key, job in unique.items() if key not in answers]
+    for key, answer in _run(missing, workers or os.cpu_count() or 1):
+        answers[key] = answer
+        if cache is not None:
+            cache.put(key, answer.model_dump())
+        done += 1
+        if progress is not None:
+            progress(done, total)
+    return {key: _combine(kind, [_in_joint_order(answers[job.key], job) for job in jobs],
+                          agent_model(jobs[0].urdf, kind, jobs[0].source))
+            for key, (kind, jobs) in plan.items()}
+
+
+def _in_joint_order(answer: TcpReach, job: Job) -> TcpReach:
+    """Every solution with its joints in the model's order, wherever the answer came from.
+
+    The one place the order is set: a cache entry is JSON with sorted keys, a computed answer
+    follows the model, and a plan must be the same bytes warm or cold."""
+    names = agent_model(job.urdf, job.kind, job.source).joint_names
+
+    def ordered(q: dict[str, float]) -> dict[str, float]:
+        out = {name: q[name] for name in names if name in q}
+        out.update((name, value) for name, value in q.items() if name not in out)
+        return out
+
+    solutions = [ordered(q) for q in answer.solutions]
+    if all(list(a) == list(b) for a, b in zip(solutions, answer.solutions, strict=True)):
+        return answer
+    return answer.model_copy(update={"solutions": solutions})
+
+
+def _combine(kind: AgentKind, answers: list[TcpReach],
+             model: AgentModel) -> ReachResult:
+    """The TCP with the larger R (eq. 2: a human's better hand); on a tie the one the agent lists
+    first (compiler.cost.pick_hand states the rule once for the whole cost stage)."""
+    best = answers[0]
+    for answer in answers[1:]:
+        if answer.R > best.R:
+            best = answer
+    q = model.q_dict(model.q_vector(best.solutions[0])) if best.solutions else {}
+    return ReachResult(R=best.R, N=best.N, D=best.R / best.N if best.N else 0.0, tcp=best.tcp,
+                       hand=hand_of(kind, best.tcp), q=q, by_tcp={a.tcp: a.R for a in answers},
+                       tcps={a.tcp: a for a in answers})
+
+
+def _run(jobs: list[Job], workers: int) -> Iterable[tuple[str, TcpReach]]:
+    """Solve jobs here when one worker (or one job) would do, else in a process pool."""
+    if workers <= 1 or len(jobs) <= 1:
+        for job in jobs:
+            yield job.key, solve_job(job)
+        return
+    # Heavier jobs (humans) first, so the last worker to finish has a short one.
+    ordered = sorted(jobs, key=lambda j: (j.kind != "human", j.key))
+    done: set[str] = set()
+    try:
+        with ProcessPoolExecutor(max_workers=min(workers, len(jobs)),
+                                 mp_context=_context()) as pool:
+            futures = {pool.submit(solve_job, job): job.key for job in ordered}
+            for future in as_completed(futures):
+                key = futures[future]
+                answer = future.result()
+                done.add(key)
+                yield key, answer
+    except (OSError, ValueError, BrokenProcessPool):
+        # A pool that cannot start (a host whose standard streams are not real file
+        # descriptors, as under a full-screen app, makes the fork server fail with "bad
+        # value(s) in fds_to_keep") or that dies costs time, never the answer: the results do
+        # not depend on where a job runs, so what is left is solved here.
+        for job in ordered:
+            if job.key not in done:
+                done.add(job.key)
+                yield job.key, solve_job(job)
+
+
+def _context() -> BaseContext:
+    """fork when this process runs one thread: workers start in milliseconds with everything
+    imported and need no `if __name__ == "__main__"` guard in the caller's script. With other
+    threads alive (the dashboard compiles in a worker thread) forking could copy a held lock,
+    so a fork server, started once and preloaded with this module, forks the workers instead."""
+    if threading.active_count() == 1:
+        return get_context("fork")
+    context = get_context("forkserver")
+    context.set_forkserver_preload(["compiler.reach.pool"])
+    return context
