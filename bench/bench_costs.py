@@ -28,11 +28,11 @@ def main() -> int:
     args = parser.parse_args()
     root = args.root.resolve()
     sys.path.insert(0, str(root))
-    from compiler.agents import AgentBodies
     from compiler.andor.graph import build_graph
     from compiler.andor.load import load_spec
     from compiler.bodies.agents import load_agent_models
-    from compiler.cost import build_costs
+    from compiler.cost.agent_bodies import AgentBodies
+    from compiler.cost.builder import build_costs
     from compiler.pipeline import Analysis, solve_analysis
     from compiler.reach.pool import reachability
     from compiler.reach.problem import reach_problems

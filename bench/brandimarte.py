@@ -19,7 +19,7 @@ from __future__ import annotations
 
 from bench.instances import Instance, Params, _finite, span
 from compiler.andor.graph import AndOrGraph, Hyperarc, Node, TaskNode
-from compiler.cost_table import AgentTaskCost, CostTable
+from compiler.cost.table import AgentTaskCost, CostTable
 from compiler.language.spec import SkillUse, Task
 
 MK08 = "\n".join((

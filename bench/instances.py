@@ -15,7 +15,7 @@ from dataclasses import dataclass, replace
 
 from compiler.andor.graph import AndOrGraph, Hyperarc, Node, Stage, TaskNode
 from compiler.base.diagnostics import Span
-from compiler.cost_table import AgentTaskCost, CostTable
+from compiler.cost.table import AgentTaskCost, CostTable
 from compiler.language.spec import (
     SKILLS,
     Agent,

@@ -209,7 +209,7 @@ class _Progress:
 
 def _analyse(args: argparse.Namespace) -> object:
     from compiler.andor.load import load_spec
-    from compiler.pipeline import analyse
+    from compiler.cost.analysis import analyse
 
     check_spec_path(args.spec)
     require_assembly(load_spec(args.spec, args.include), args.spec)
@@ -232,7 +232,7 @@ def _console() -> object:
 def cmd_costs(args: argparse.Namespace) -> int:
     from rich.console import Console
 
-    from compiler.pipeline import Analysis
+    from compiler.cost.analysis import Analysis
     from compiler.report import fatigue_chart, reach_chart, table_two
 
     analysis = _analyse(args)

@@ -1,74 +1,21 @@
 """The whole pipeline, stage after stage: spec -> graph -> models -> dexterity -> costs -> plan.
 
-Each stage is its own module; this one only runs them in order and reports progress, so the CLI,
-the dashboard and the tests all compile a spec the same way.
+Each stage is its own package; this module only runs them in order and reports progress, so the
+CLI, the dashboard and the tests all compile a spec the same way: `analyse` (the cost stage's
+analysis, compiler.cost.analysis) then `solve_analysis` then the plan (compiler.plan.build).
 """
 
 from __future__ import annotations
 
 import os
-from collections.abc import Callable, Iterable, Mapping
-from dataclasses import dataclass
+from collections.abc import Iterable, Mapping
 from pathlib import Path
 
-from compiler.agents import AgentBodies
-from compiler.andor.graph import AndOrGraph, build_graph
-from compiler.andor.load import load_spec
-from compiler.bodies.agents import LoadedAgent, load_agent_models
-from compiler.cost import CostBuilder, build_costs
-from compiler.cost_table import CostTable
-from compiler.language.spec import Spec
+from compiler.cost.accumulated import recost as recost_along
+from compiler.cost.analysis import Analysis, Progress, analyse
+from compiler.cost.table import CostTable
 from compiler.plan import Plan, build_plan
-from compiler.reach.cache import ReachCache
-from compiler.reach.pool import reachability
-from compiler.reach.problem import ReachResult, reach_problems
 from compiler.solve import Pin, Recost, Solution, TimedSequence, solve
-
-Progress = Callable[[str, int, int], None]
-"""progress(stage, done, total)"""
-
-
-@dataclass
-class Analysis:
-    """Everything the cost stage knows: what the solver and the plan are built from."""
-
-    spec: Spec
-    graph: AndOrGraph
-    agents: dict[str, LoadedAgent]
-    reach: dict[tuple[str, str], ReachResult]
-    costs: CostTable
-    builder: CostBuilder
-
-
-def analyse(
-    path: str | os.PathLike[str],
-    *,
-    workers: int | None = None,
-    use_cache: bool = True,
-    progress: Progress | None = None,
-    include: Iterable[str | os.PathLike[str]] = (),
-) -> Analysis:
-    """Parse, check, load the agents' models, compute reachability and the cost table.
-
-    `include`: folders besides the spec's own that its imports may come from (--include)."""
-    spec = load_spec(path, include)
-    graph = build_graph(spec)
-    agents = load_agent_models(spec)
-    problems = reach_problems(spec, agents)
-    cache = ReachCache() if use_cache else None
-
-    def reach_progress(done: int, total: int) -> None:
-        if progress is not None:
-            progress("reachability", done, total)
-
-    reach = reachability(problems, workers=workers, cache=cache, progress=reach_progress)
-    bodies = AgentBodies(spec, agents, reach)
-    if progress is not None:
-        progress("costs", 0, 1)
-    costs, builder = build_costs(spec, graph, bodies)
-    if progress is not None:
-        progress("costs", 1, 1)
-    return Analysis(spec, graph, agents, reach, costs, builder)
 
 
 def default_plan_path(spec_path: str | os.PathLike[str]) -> Path:
@@ -90,7 +37,7 @@ def _recost(analysis: Analysis) -> Recost | None:
         return None
 
     def recost(sequences: TimedSequence) -> CostTable:
-        return analysis.builder.recost(analysis.costs, sequences)
+        return recost_along(analysis.builder, analysis.costs, sequences)
 
     return recost
 
@@ -142,3 +89,6 @@ def compile_spec(
     plan = build_plan(analysis.spec, analysis.graph, analysis.costs, solution,
                       analysis.builder)
     return analysis, solution, plan
+
+
+__all__ = ["Analysis", "Progress", "analyse", "compile_spec", "default_plan_path", "solve_analysis"]

@@ -41,11 +41,11 @@ from compiler.base.atomic import write_text_atomic
 from compiler.base.defaults import GRAVITY
 from compiler.base.resources import display_path
 from compiler.base.safe_read import PLAN_LIMIT, JSONError, ReadError, load_json, read_bytes
-from compiler.cost_table import AgentTaskCost, CostTable, Triple
+from compiler.cost.table import AgentTaskCost, CostTable, Triple
 from compiler.language.spec import Spec
 
 if TYPE_CHECKING:
-    from compiler.cost import CostBuilder
+    from compiler.cost.builder import CostBuilder
     from compiler.solve import Solution
 
 FORMAT: Literal["rolecast-plan"] = "rolecast-plan"

@@ -376,7 +376,7 @@ class SolverReplan:
 
     def prepare(self) -> tuple[Any, Any, Any]:
         if self._ready is None:
-            from compiler.cost_table import CostTable
+            from compiler.cost.table import CostTable
             from compiler.plan import Plan
             from compiler.solve import solve  # noqa: F401  (the import is the slow part)
 
@@ -412,7 +412,7 @@ def solver_replan(data: Mapping[str, Any], *, time_limit: float = 10.0) -> Solve
 
 
 def _with_totals(costs: Any, totals: Mapping[str, Mapping[str, float | None]]) -> Any:
-    from compiler.cost_table import CostTable
+    from compiler.cost.table import CostTable
 
     rows: dict[str, dict[str, Any]] = {}
     for task, row in costs.costs.items():

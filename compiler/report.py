@@ -9,7 +9,7 @@ from rich.table import Table
 from rich.text import Text
 
 from compiler.andor.graph import AndOrGraph
-from compiler.cost_table import CostTable
+from compiler.cost.table import CostTable
 from compiler.language.spec import Spec
 from compiler.plan import Plan
 

@@ -17,12 +17,12 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
-from compiler.cost_table import AgentTaskCost, CostTable
+from compiler.cost.table import AgentTaskCost, CostTable
 from compiler.plan import Plan
 from compiler.verify import Violation
 
 if TYPE_CHECKING:
-    from compiler.pipeline import Analysis
+    from compiler.cost.analysis import Analysis
 
 RELATIVE = 1e-6
 """Relative tolerance of a recomputed number (the plan's JSON keeps floats to 17 digits; the
@@ -122,7 +122,7 @@ def against_spec(plan: Plan, spec_path: str | os.PathLike[str], *,
 
     Raises SpecError for a spec that does not load, as `rolecast check` would.
     """
-    from compiler.pipeline import analyse
+    from compiler.cost.analysis import analyse
 
     analysis = analyse(spec_path, workers=workers, use_cache=use_cache, include=include)
     check = SpecCheck()
@@ -133,7 +133,9 @@ def against_spec(plan: Plan, spec_path: str | os.PathLike[str], *,
     check.violations.extend(_team_and_graph(plan, analysis))
     table = analysis.costs
     if analysis.spec.settings.fatigue == "accumulated":
-        table = analysis.builder.recost(table, _timeline(plan, table))
+        from compiler.cost.accumulated import recost
+
+        table = recost(analysis.builder, table, _timeline(plan, table))
         check.notes.append("accumulated fatigue: the spec's costs were carried along the "
                            "plan's own timeline")
     check.violations.extend(compare_costs(plan, table))

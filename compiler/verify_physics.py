@@ -3,7 +3,7 @@
 A plan carries, for every (task, agent) it prices, the configuration q held at each target, the
 static torques and the fatigue V of each step (plan.py). This module recomputes them from the
 agents' models and the plan alone, with pinocchio directly and the paper's equations written out
-again here, sharing no code with the cost stage (compiler/cost.py, agents.py, ik.py, fatigue.py):
+again here, sharing no code with the cost stage (compiler/cost/, compiler/bodies/):
 
 - q puts the TCP at its target by forward kinematics, within the IK's tolerances (1 mm, and
   0.01 rad where the target has an orientation), every joint inside its limits;
@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from compiler.cost_table import AgentTaskCost, StepCost
+from compiler.cost.table import AgentTaskCost, StepCost
 from compiler.plan import Plan, PlanAgent, PlanPose
 from compiler.verify import Violation
 

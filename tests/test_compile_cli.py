@@ -225,7 +225,7 @@ def test_a_plan_not_proven_optimal_says_why(tmp_path: Path, cache: Path) -> None
     assert "None" not in shown and "proven optimal" in shown
 
     from bench.instances import Params, generate, spec_for
-    from compiler.cost_table import CostTable
+    from compiler.cost.table import CostTable
     from compiler.language.spec import Settings
     from compiler.plan import build_plan
     from compiler.report import solver_summary

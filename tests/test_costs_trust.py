@@ -127,7 +127,7 @@ def test_a_solve_that_does_not_settle_says_so_in_the_plan() -> None:
     """When each plan's recomputed costs favour another, the plan kept says `converged: false`
     and why (the lead's rule: never a plan whose costs silently describe another)."""
     from bench.instances import Params, generate, spec_for
-    from compiler.cost_table import CostTable
+    from compiler.cost.table import CostTable
     from compiler.language.spec import Settings
     from compiler.plan import build_plan
     from compiler.solve import solve
@@ -279,7 +279,7 @@ def test_a_carried_part_stays_in_the_hand_that_picked_it_up(compiled: dict[str, 
 
 def test_a_tie_between_the_hands_goes_to_the_one_listed_first(compiled: dict[str, Any]) -> None:
     """specs/worker.asm lists `tcp left_hand, right_hand`: on equal totals the left hand works."""
-    from compiler.cost import pick_hand
+    from compiler.cost.hands import pick_hand
 
     assert pick_hand([0.5, 0.5]) == 0 and pick_hand([0.5, 0.5 - 1e-12]) == 0
     assert pick_hand([0.5, 0.4]) == 1 and pick_hand([None, 0.7]) == 1

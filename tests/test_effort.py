@@ -12,9 +12,10 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from compiler.agents import GRAVITY, AgentBodies
 from compiler.andor.load import load_spec
+from compiler.base.defaults import GRAVITY
 from compiler.bodies.agents import load_agent_models
+from compiler.cost.agent_bodies import AgentBodies
 from compiler.pipeline import Analysis, analyse
 
 ROOT = Path(__file__).resolve().parents[1]

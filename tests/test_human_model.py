@@ -24,7 +24,7 @@ from compiler.bodies.human_model import (
     FRAMES,
     JOINT_NAMES,
     LEG_JOINTS,
-    generic_name,
+    arm_role,
 )
 from compiler.bodies.human_urdf import human_urdf, write_human_urdf
 from compiler.cli import main
@@ -162,7 +162,7 @@ def test_every_segment_inertia_is_physical(height: float, mass: float) -> None:
 
 
 def test_every_range_is_inside_its_cited_table() -> None:
-    assert set(JOINT_RANGE) == {generic_name(j) for j in JOINT_NAMES} == set(JOINT_STRENGTH)
+    assert set(JOINT_RANGE) == {arm_role(j) for j in JOINT_NAMES} == set(JOINT_STRENGTH)
     for generic, rom in JOINT_RANGE.items():
         assert 0.0 <= rom.positive_deg <= ROM_SOURCES[rom.positive_source], generic
         assert 0.0 <= rom.negative_deg <= ROM_SOURCES[rom.negative_source], generic
@@ -175,7 +175,7 @@ def test_urdf_limits_are_the_cited_ranges_and_hold_the_neutral_pose(
     model = _model(height, mass)
     for joint in JOINT_NAMES:
         k = model.idx_qs[model.getJointId(joint)]
-        rom = JOINT_RANGE[generic_name(joint)]
+        rom = JOINT_RANGE[arm_role(joint)]
         assert model.lowerPositionLimit[k] == pytest.approx(-math.radians(rom.negative_deg))
         assert model.upperPositionLimit[k] == pytest.approx(math.radians(rom.positive_deg))
         assert model.lowerPositionLimit[k] <= 0.0 <= model.upperPositionLimit[k], joint
@@ -186,7 +186,7 @@ def test_effort_limits_scale_with_body_mass_and_are_the_weaker_direction() -> No
     light, heavy = _model(1.75, 50.0), _model(1.75, 110.0)
     for joint in JOINT_NAMES:
         k = light.idx_vs[light.getJointId(joint)]
-        strength = JOINT_STRENGTH[generic_name(joint)]
+        strength = JOINT_STRENGTH[arm_role(joint)]
         weaker = min(strength.positive_nm, strength.negative_nm)
         assert heavy.effortLimit[k] / light.effortLimit[k] == pytest.approx(110.0 / 50.0)
         assert _model(1.75, 75.0).effortLimit[k] == pytest.approx(weaker)

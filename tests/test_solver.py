@@ -24,7 +24,7 @@ from bench.instances import (
     with_tasks,
 )
 from compiler.base.diagnostics import SpecError
-from compiler.cost_table import AgentTaskCost, CostTable
+from compiler.cost.table import AgentTaskCost, CostTable
 from compiler.language.spec import Settings
 from compiler.plan import build_plan
 from compiler.solve import NoFeasiblePlan, Recost, SearchLimit, Solution, solve

@@ -32,6 +32,19 @@ class Segment:
 
 
 @dataclass(frozen=True)
+class JointParameters:
+    """Capacity and threshold per fatigue joint, and the recovery rate of eq. (4)."""
+
+    joints: tuple[str, ...]
+    capacity: np.ndarray
+    """C_i, Nm s"""
+    threshold: np.ndarray
+    """tau_th,i, Nm"""
+    recovery: float
+    """r, Nm"""
+
+
+@dataclass(frozen=True)
 class Profile:
     """What an agent's joints go through during one task: the input of eqs. (4)-(5)."""
 

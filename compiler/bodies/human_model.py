@@ -146,9 +146,14 @@ def joint_axis(joint: str) -> Vector:
     return (x, y, z) if side == "left" else (-x, y, -z)
 
 
-def generic_name(joint: str) -> str:
-    """`left_elbow_flexion` -> `elbow_flexion`: the key of the side-independent tables."""
-    return joint.split("_", 1)[1] if joint.startswith(SIDES) else joint
+def arm_role(joint: str) -> str:
+    """A joint's name without its side (`left_elbow_flexion` -> `elbow_flexion`): the key of the
+    side-independent tables, and what one capacity per arm joint is matched by, whichever arm
+    the joint is on (a robot's joints have no side and stay as they are)."""
+    for side in SIDES:
+        if joint.startswith(side + "_"):
+            return joint[len(side) + 1:]
+    return joint
 
 
 @dataclass(frozen=True)
@@ -385,7 +390,7 @@ def joint_limits(joint: str, body_mass: float) -> tuple[float, float, float, flo
     The effort limit is the weaker direction's peak isometric moment, the moment the joint can
     hold either way, scaled linearly with body mass.
     """
-    generic = generic_name(joint)
+    generic = arm_role(joint)
     rom = JOINT_RANGE[generic]
     strength = JOINT_STRENGTH[generic]
     effort = min(strength.positive_nm, strength.negative_nm) * body_mass / STRENGTH_MASS_KG

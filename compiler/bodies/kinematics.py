@@ -26,7 +26,7 @@ HUMAN_FRAMES = {"left_foot", "right_foot", "waist"}
 """Frames a human model must have: the soles and the waist are held where they stand (III.B)."""
 
 HUMAN_HANDS = ("right_hand", "left_hand")
-"""A human's default TCPs, the right hand first (who wins a tie: compiler.cost.pick_hand)."""
+"""A human's default TCPs, the right hand first (who wins a tie: compiler.cost.hands.pick_hand)."""
 
 TCP_NAMES = ("tcp", "tool0", "flange", "ee_link", "eef", "end_effector", "tool_link", "tool",
              "gripper", "hand")

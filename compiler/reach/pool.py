@@ -121,7 +121,7 @@ def _in_joint_order(answer: TcpReach, job: Job) -> TcpReach:
 def _combine(kind: AgentKind, answers: list[TcpReach],
              model: AgentModel) -> ReachResult:
     """The TCP with the larger R (eq. 2: a human's better hand); on a tie the one the agent lists
-    first (compiler.cost.pick_hand states the rule once for the whole cost stage)."""
+    first (compiler.cost.hands.pick_hand states the rule once for the whole cost stage)."""
     best = answers[0]
     for answer in answers[1:]:
         if answer.R > best.R:

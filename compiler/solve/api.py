@@ -30,7 +30,7 @@ from pydantic import BaseModel, ConfigDict
 
 from compiler.andor.graph import AndOrGraph
 from compiler.base.diagnostics import Diagnostic, SpecError
-from compiler.cost_table import CostTable
+from compiler.cost.table import CostTable
 from compiler.solve.astar import solve_astar
 from compiler.solve.cpsat import RawSolution, solve_cpsat
 from compiler.solve.dp import DPResult, explain, run_dp

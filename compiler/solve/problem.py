@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 from functools import reduce
 
 from compiler.andor.graph import AndOrGraph
-from compiler.cost_table import CostTable
+from compiler.cost.table import CostTable
 
 COST_RESOLUTION = 1e-4
 """Cost units per integer step in CP-SAT and the DP: two plans whose totals differ by less than

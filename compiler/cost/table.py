@@ -29,10 +29,10 @@ class Reach(_Model):
     D: float
     hand: str | None = None
     """'left', 'right' or 'both' for a human: the hand (or hands) the task is done with, one for
-    the whole chain (compiler.cost.pick_hand); None for a robot."""
+    the whole chain (compiler.cost.hands.pick_hand); None for a robot."""
     q: dict[str, float] = Field(default_factory=dict)
     """Every joint of the agent's URDF (rad) at the posture held here: the valid IK solution at
-    the target with the least static effort (compiler.cost.CostBuilder); empty when none."""
+    the target with the least static effort (compiler.cost.builder.CostBuilder); empty when none."""
     tcp: str | None = None
     """The TCP frame that is at the target (a human's hand's palm); with both hands the first."""
     tcps: list[str] = Field(default_factory=list)

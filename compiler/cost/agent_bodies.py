@@ -2,8 +2,8 @@
 
 This module joins the spec to the kinematics: it loads every agent's URDF (or generates the human
 model from its stature and mass), turns a model that cannot be used into a diagnostic at the spec
-line that named it, and implements `compiler.cost.Kinematics` over the reachability results and
-pinocchio's frame Jacobians: tau = J(q)^T f_ext, with f_ext the weight of the held load plus the
+line that named it, and implements `compiler.cost.protocol.Kinematics` over the reachability results
+and pinocchio's frame Jacobians: tau = J(q)^T f_ext, with f_ext the weight of the held load plus the
 reaction to an applied tool force (and, with `settings { effort body }`, the agent's own weight).
 """
 
@@ -19,13 +19,13 @@ from compiler.base.choices import AgentKind
 from compiler.base.defaults import GRAVITY
 from compiler.bodies.agents import LoadedAgent, chain_joints
 from compiler.bodies.ik import PlacoPairIK
-from compiler.bodies.kinematics import transform
+from compiler.bodies.kinematics import hand_of, rotation, transform
 from compiler.language.spec import Spec, Vec3
 from compiler.reach.problem import ReachResult, TcpReach
 
 
 class AgentBodies:
-    """`compiler.cost.Kinematics` over loaded models and reachability results.
+    """`compiler.cost.protocol.Kinematics` over loaded models and reachability results.
 
     Every configuration it hands out is a valid IK solution (compiler.bodies.ik.solve_target:
     multi-start, placo, validated by forward kinematics) at exactly the target asked for; where
@@ -50,10 +50,7 @@ class AgentBodies:
         return self.loaded[agent].tcps
 
     def hand(self, agent: str, tcp: str) -> str | None:
-        entry = self.loaded[agent]
-        if entry.agent.kind != "human":
-            return None
-        return "left" if "left" in tcp else "right" if "right" in tcp else tcp
+        return hand_of(self.loaded[agent].agent.kind, tcp)
 
     def pose_reach(self, agent: str, pose: str, tcp: str) -> TcpReach:
         return self.results[(agent, pose)].tcps[tcp]
@@ -67,8 +64,8 @@ class AgentBodies:
             answer = self.pose_reach(agent, pose, tcps[0])
             return [model.q_dict(model.q_vector(values)) for values in answer.solutions]
         placement = self.spec.poses[pose]
-        rotation = rotation_of(placement.placement.rpy) if placement.oriented else None
-        return self.path_configurations(agent, tcps, placement.placement.position, rotation,
+        orientation = rotation(placement.placement.rpy) if placement.oriented else None
+        return self.path_configurations(agent, tcps, placement.placement.position, orientation,
                                         pose=pose)
 
     def path_configurations(self, agent: str, tcps: Sequence[str], position: Vec3,
@@ -193,12 +190,6 @@ class AgentBodies:
             found = tuple(pm.idx_vs[pm.getJointId(j.name)] for j in model.chain(tcp).joints)
             self._chains[key] = found
         return found
-
-
-def rotation_of(rpy: Vec3) -> np.ndarray:
-    from compiler.bodies.kinematics import rotation
-
-    return rotation(rpy)
 
 
 @lru_cache(maxsize=8)

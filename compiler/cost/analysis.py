@@ -1,0 +1,70 @@
+"""The analysis of a spec: everything the cost stage knows, computed stage after stage.
+
+spec and graph (compiler.andor.load) -> the agents' models (compiler.bodies.agents) ->
+reachability (compiler.reach) -> the cost table of eq. (7) (compiler.cost.builder). The solver
+and the plan are built from an `Analysis`; `rolecast costs` prints one, `verify --spec` compares
+a plan with one.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass
+
+from compiler.andor.graph import AndOrGraph
+from compiler.andor.load import load
+from compiler.bodies.agents import LoadedAgent, load_agent_models
+from compiler.cost.agent_bodies import AgentBodies
+from compiler.cost.builder import CostBuilder, build_costs
+from compiler.cost.table import CostTable
+from compiler.language.spec import Spec
+from compiler.reach.cache import ReachCache
+from compiler.reach.pool import reachability
+from compiler.reach.problem import ReachResult, reach_problems
+
+Progress = Callable[[str, int, int], None]
+"""progress(stage, done, total)"""
+
+
+@dataclass
+class Analysis:
+    """Everything the cost stage knows: what the solver and the plan are built from."""
+
+    spec: Spec
+    graph: AndOrGraph
+    agents: dict[str, LoadedAgent]
+    reach: dict[tuple[str, str], ReachResult]
+    costs: CostTable
+    builder: CostBuilder
+
+
+def analyse(
+    path: str | os.PathLike[str],
+    *,
+    workers: int | None = None,
+    use_cache: bool = True,
+    progress: Progress | None = None,
+    include: Iterable[str | os.PathLike[str]] = (),
+) -> Analysis:
+    """Parse, check, load the agents' models, compute reachability and the cost table.
+
+    `include`: folders besides the spec's own that its imports may come from (--include)."""
+    loaded = load(path, include)
+    spec, graph = loaded.spec, loaded.graph
+    agents = load_agent_models(spec)
+    problems = reach_problems(spec, agents)
+    cache = ReachCache() if use_cache else None
+
+    def reach_progress(done: int, total: int) -> None:
+        if progress is not None:
+            progress("reachability", done, total)
+
+    reach = reachability(problems, workers=workers, cache=cache, progress=reach_progress)
+    bodies = AgentBodies(spec, agents, reach)
+    if progress is not None:
+        progress("costs", 0, 1)
+    costs, builder = build_costs(spec, graph, bodies)
+    if progress is not None:
+        progress("costs", 1, 1)
+    return Analysis(spec, graph, agents, reach, costs, builder)

@@ -1,0 +1,293 @@
+"""The cost table: c(w, task) of eq. (7) for every task of the AND/OR graph and every agent.
+
+    c = bT * T + bD * sum |log D(pose)| + bV * |log(1 - V)|
+
+T (eq. 1) is 0 when every skill of the task's chain is in the agent's set and infinite otherwise.
+The dexterity term adds |log D| over the skills of the chain that have a pose (eq. 2). The effort
+term takes V (eq. 6) at the end of the chain: fatigue carries through the chain's skills, segment
+by segment (eq. 5), because the same joints hold the part from pickup to place; summing a separate
+|log(1 - V)| per skill would count the early seconds of a long carry several times.
+
+One hand per chain. A human does a task's whole chain with one hand (a part picked up with the
+right hand is carried and placed with it), or with both when a skill of the chain says `both
+hands`; every hand is tried and `pick_hand` takes the cheaper (the tie rule is stated there,
+once). D and V are that hand's: D of eq. (2) at a pose is the chosen hand's R / N.
+
+Every configuration is a valid IK solution at its very target (compiler.bodies.ik.solve_target
+through the `Kinematics` protocol): at a pose, with its orientation when it has one; at each point
+of a transport's straight path. Among the valid solutions at a target the posture held is the one
+with the least static effort (`Kinematics.static_effort`, docs/paper.md). A target with no solution
+makes the cost infinite with the reason in words; nothing is dropped or replaced.
+
+Anything infinite stays `None` with a reason in words; nothing here turns "impossible" into a big
+number. The kinematics come through the `Kinematics` protocol, so this module is bookkeeping over
+the paper's equations.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from compiler.andor.graph import AndOrGraph
+from compiler.bodies import fatigue
+from compiler.cost.chains import (
+    Target,
+    as_list,
+    load_mass,
+    missing_reasons,
+    payload_exceeded,
+    rpy_of,
+    targets,
+)
+from compiler.cost.effort import TaskEffort, joint_parameters, step_fatigue
+from compiler.cost.hands import HandOption, merge_reasons, pick_hand
+from compiler.cost.protocol import Kinematics
+from compiler.cost.table import AgentTaskCost, CostTable, PathPoint, Reach, StepCost
+from compiler.language.spec import Agent, Spec, Task
+
+
+@dataclass(frozen=True)
+class _Score:
+    total: float | None
+    """bD * sum |log D| + bV * |log(1 - V)| (the complexity term is added by the caller)."""
+    effort: float | None
+    v_steps: list[float]
+    saturated: bool
+    """V reached 1."""
+
+
+class CostBuilder:
+    """Computes c(w, task) and keeps each task's torque profiles for the fatigue bookkeeping."""
+
+    def __init__(self, spec: Spec, graph: AndOrGraph, kinematics: Kinematics) -> None:
+        self.spec = spec
+        self.graph = graph
+        self.kin = kinematics
+        self.parameters = {a.name: joint_parameters(a, kinematics) for a in spec.agents.values()}
+        self.options: dict[tuple[str, str], list[HandOption]] = {}
+        """Every hand option of every (task, agent), its torque profile kept for `recost`."""
+        self._configurations: dict[tuple[object, ...], list[dict[str, float]]] = {}
+
+    # -- one (task, agent) -------------------------------------------------------------------------
+
+    def hand_options(self, task: Task, agent: Agent) -> list[tuple[str, ...]]:
+        """The TCP sets a chain can be done with: each TCP alone, or a human's two together when
+        a skill of the chain says `both hands`."""
+        tcps = self.kin.tcps(agent.name)
+        if len(tcps) >= 2 and any(use.both_hands for use in task.chain):
+            return [tuple(tcps[:2])]
+        return [(tcp,) for tcp in tcps]
+
+    def _label(self, agent: Agent, tcps: tuple[str, ...]) -> str | None:
+        if len(tcps) > 1:
+            return "both"
+        hand = self.kin.hand(agent.name, tcps[0])
+        if hand is None and len(self.kin.tcps(agent.name)) > 1:
+            return tcps[0]
+        return hand
+
+    def task_cost(self, task: Task, agent: Agent) -> AgentTaskCost:
+        duration = task.nominal_duration
+        missing = [u.skill for u in task.chain if u.skill not in agent.skills]
+        complexity: float | None = 0.0
+        reasons: list[str] = []
+        if missing:
+            complexity = None
+            names = ", ".join(dict.fromkeys(missing))
+            plural = "s" if len(set(missing)) > 1 else ""
+            reasons.append(f"skill{plural} {names} not in {agent.name}'s skills")
+        options = [self._evaluate(task, agent, tcps) for tcps in self.hand_options(task, agent)]
+        self.options[(task.name, agent.name)] = options
+        v0 = np.zeros(len(self.parameters[agent.name].joints))
+        scored = [self.score(agent, o, v0) for o in options]
+        chosen = pick_hand([s.total for s in scored])
+        option, score = options[chosen], scored[chosen]
+        if score.total is None:
+            for o, sc in zip(options, scored, strict=True):
+                if sc.saturated:
+                    o.reasons.append(f"{agent.name}'s fatigue reaches V = 1{{hand}}")
+            reasons.extend(merge_reasons(options))
+        too_heavy = payload_exceeded(task, agent, self.spec, self.graph)
+        if too_heavy:
+            reasons.append(too_heavy)
+        total: float | None = None
+        if complexity is not None and score.total is not None and too_heavy is None:
+            total = agent.weights.complexity * complexity + score.total
+        return AgentTaskCost(
+            total=total,
+            complexity=complexity,
+            dexterity=option.dexterity,
+            effort=score.effort,
+            reason="; ".join(dict.fromkeys(reasons)) if total is None else None,
+            duration=duration,
+            V=score.v_steps[-1] if score.v_steps else 0.0,
+            steps=[s.model_copy(update={"V": v}) for s, v in zip(option.steps, score.v_steps,
+                                                                   strict=True)],
+            hand=self.hand_of(agent, option),
+            tcps=list(option.tcps),
+            hands=self.hand_totals(agent, complexity, options, scored),
+        )
+
+    def hand_of(self, agent: Agent, option: HandOption) -> str | None:
+        return option.label if self.kin.hand(agent.name, option.tcps[0]) is not None else None
+
+    @staticmethod
+    def hand_totals(agent: Agent, complexity: float | None, options: Sequence[HandOption],
+                     scored: Sequence[_Score]) -> dict[str, float | None]:
+        """The total with each hand tried: the numbers behind the choice (none for one TCP)."""
+        if len(options) < 2:
+            return {}
+        return {o.label or "+".join(o.tcps): (
+            None if complexity is None or s.total is None
+            else agent.weights.complexity * complexity + s.total)
+            for o, s in zip(options, scored, strict=True)}
+
+    def score(self, agent: Agent, option: HandOption, v0: np.ndarray) -> _Score:
+        """An option's bD * sum |log D| + bV * |log(1 - V)| from starting fatigue V0."""
+        params = self.parameters[agent.name]
+        if option.effort is None:
+            return _Score(None, None, [0.0 for _ in option.steps], False)
+        v_steps = step_fatigue(option.effort, params, v0)
+        term = fatigue.effort_term(v_steps[-1] if v_steps else 0.0)
+        if math.isinf(term):
+            return _Score(None, None, v_steps, True)
+        effort = agent.weights.effort * term
+        if option.dexterity is None:
+            return _Score(None, effort, v_steps, False)
+        return _Score(option.dexterity + effort, effort, v_steps, False)
+
+    def _evaluate(self, task: Task, agent: Agent, tcps: tuple[str, ...]) -> HandOption:
+        """The chain done with these TCPs: D of each pose, the posture at every target, the
+        torque profile."""
+        option = HandOption(tcps, self._label(agent, tcps))
+        params = self.parameters[agent.name]
+        index = {j: k for k, j in enumerate(params.joints)}
+        arms = tuple(self.kin.arm_joints(agent.name, t) for t in tcps)
+        arm_set = {j for arm in arms for j in arm}
+        segments: list[fatigue.Segment] = []
+        step_ends: list[int] = []
+        complete = True
+        for k, use in enumerate(task.chain):
+            load = load_mass(use, self.spec, self.graph)
+            force = use.force or 0.0
+            stats = self._reach_stats(agent, use.pose, tcps) if use.pose is not None else None
+            if stats is not None:
+                r, n = stats
+                if r <= 0:
+                    option.dexterity = None
+                    option.reasons.append(
+                        f"pose {use.pose} unreachable for {agent.name}{{hand}} (R = 0 of N = {n})")
+                elif option.dexterity is not None:
+                    option.dexterity += agent.weights.dexterity * abs(math.log(r / n))
+            here = targets(self.spec, task.chain, k)
+            if not here:
+                if load > 0.0 or force > 0.0:
+                    complete = False
+                    option.reasons.append(
+                        f"{use.skill} in {task.name} has no pose to hold its load at")
+                segments.append(fatigue.Segment(use.nominal_duration,
+                                                tuple(0.0 for _ in params.joints)))
+                step_ends.append(len(segments) - 1)
+                option.steps.append(StepCost(skill=use.skill, pose=use.pose,
+                                             duration=use.nominal_duration, load=load,
+                                             force=force))
+                continue
+            if option.dexterity is None:
+                # A pose of the chain is out of reach with this hand: the option is infinite
+                # for that reason, and its configurations would explain nothing more.
+                complete = False
+                option.steps.append(StepCost(skill=use.skill, pose=use.pose,
+                                             duration=use.nominal_duration, load=load,
+                                             force=force))
+                step_ends.append(len(segments) - 1)
+                continue
+            share = use.nominal_duration / len(here)
+            worst: tuple[float, Reach | None, dict[str, float]] = (-1.0, None, {})
+            path: list[PathPoint] = []
+            missing_points: list[int] = []
+            for target in here:
+                found = self._posture(agent, target, tcps, load, force)
+                if found is None:
+                    missing_points.append(target.index)
+                    continue
+                q, count, score = found
+                tau = self.kin.torques(agent.name, q, tcps, load, force)
+                kept = {j: v for j, v in tau.items() if j in arm_set or v != 0.0}
+                vector = np.zeros(len(params.joints))
+                for joint, value in tau.items():
+                    vector[index[joint]] = value
+                segments.append(fatigue.Segment(share, tuple(float(v) for v in vector)))
+                size = float(np.abs(vector).max()) if vector.size else 0.0
+                r, n = self._reach_stats(agent, target.pose, tcps) if target.pose else (0, 0)
+                reach = Reach(R=r, N=n, D=r / n if n else 0.0, hand=option.label if (
+                    self.kin.hand(agent.name, tcps[0]) is not None) else None, q=q,
+                    tcp=tcps[0], tcps=list(tcps), postures=count, static_effort=score)
+                if size > worst[0]:
+                    worst = (size, reach, kept)
+                if use.skill == "transport" and use.pose is None:
+                    path.append(PathPoint(position=list(target.position),
+                                          rpy=as_list(rpy_of(target.rotation)),
+                                          duration=share, q=q, tau=kept))
+            if missing_points:
+                complete = False
+                option.reasons.extend(missing_reasons(self.kin, self.spec, use, agent, tcps,
+                                                      here, missing_points))
+            step_ends.append(len(segments) - 1)
+            reach_kept = worst[1]
+            if reach_kept is not None and use.skill == "transport" and use.pose is None:
+                reach_kept = None  # a path has no D of its own; its points are in `path`
+            option.steps.append(StepCost(
+                skill=use.skill, pose=use.pose, duration=use.nominal_duration, load=load,
+                force=force, reach=reach_kept, tau=worst[2], path=path))
+        if complete:
+            profile = fatigue.Profile(params.joints, tuple(segments))
+            option.effort = TaskEffort(profile, arms, tuple(step_ends))
+        return option
+
+    def _reach_stats(self, agent: Agent, pose: str, tcps: Sequence[str]) -> tuple[int, int]:
+        """(R, N) at a pose: the hand's, or with both hands the one that reaches less."""
+        answers = [self.kin.pose_reach(agent.name, pose, t) for t in tcps]
+        weakest = min(answers, key=lambda a: a.R)
+        return weakest.R, weakest.N
+
+    def _posture(self, agent: Agent, target: Target, tcps: tuple[str, ...], load: float,
+                 force: float) -> tuple[dict[str, float], int, float] | None:
+        """The valid configuration at a target with the least static effort (q, how many valid
+        ones there were, its score), or None when there is none. Ties go to the first seed's."""
+        if target.pose is not None:
+            key: tuple[object, ...] = (agent.name, tcps, target.pose)
+        else:
+            key = (agent.name, tcps, target.position,
+                   None if target.rotation is None else target.rotation.tobytes())
+        configurations = self._configurations.get(key)
+        if configurations is None:
+            if target.pose is not None:
+                configurations = self.kin.pose_configurations(agent.name, target.pose, tcps)
+            else:
+                configurations = self.kin.path_configurations(agent.name, tcps, target.position,
+                                                              target.rotation)
+            self._configurations[key] = configurations
+        if not configurations:
+            return None
+        scores = [self.kin.static_effort(agent.name, q, tcps, load, force)
+                  for q in configurations]
+        best = int(np.argmin(scores))
+        return configurations[best], len(configurations), scores[best]
+
+
+    def table(self) -> CostTable:
+        costs: dict[str, dict[str, AgentTaskCost]] = {}
+        for name, node in self.graph.tasks.items():
+            costs[name] = {a.name: self.task_cost(node.task, a) for a in self.spec.agents.values()}
+        return CostTable(costs=costs)
+
+
+def build_costs(
+    spec: Spec, graph: AndOrGraph, kinematics: Kinematics
+) -> tuple[CostTable, CostBuilder]:
+    builder = CostBuilder(spec, graph, kinematics)
+    return builder.table(), builder

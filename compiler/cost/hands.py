@@ -1,0 +1,82 @@
+"""One hand per chain: the options a task's chain can be done with, and the rule that picks one.
+
+A human does a task's whole chain with one hand (a part picked up with the right hand is
+carried and placed with it), or with both when a skill of the chain says `both hands`; every
+option is priced and `pick_hand` takes the cheaper (the tie rule is stated there, once).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+from compiler.cost.effort import TaskEffort
+from compiler.cost.table import StepCost
+
+TIE = 1e-9
+"""Two totals closer than this (relative) are a tie for `pick_hand`."""
+
+
+@dataclass
+class HandOption:
+    """One way to do a task's chain: with these TCPs, and what it costs."""
+
+    tcps: tuple[str, ...]
+    label: str | None
+    """'left', 'right', 'both' (a human), or None (a robot's one TCP)."""
+    dexterity: float | None = 0.0
+    """bD * sum |log D|, None when a pose is unreachable with this hand."""
+    effort: TaskEffort | None = None
+    """None when some step has no valid configuration."""
+    steps: list[StepCost] = field(default_factory=list)
+    reasons: list[str] = field(default_factory=list)
+    """Why this option is infinite, each with `{hand}` where the hand is named."""
+
+
+def pick_hand(totals: Sequence[float | None]) -> int:
+    """The hand a task's chain is done with: the index of the lower total of eq. (7).
+
+    The tie rule, the one place it is stated: on equal totals (to `TIE`, relative) the hand the
+    agent lists first in its `tcp` wins (specs/worker.asm lists `left_hand, right_hand`; a human
+    whose spec names no `tcp` gets compiler.bodies.kinematics.HUMAN_HANDS, the right hand first).
+    When every total is infinite the first listed is reported. The dexterity stage's chart of the
+    better hand (compiler.reach.pool._combine) breaks ties the same way."""
+    best: int | None = None
+    for k, total in enumerate(totals):
+        if total is None:
+            continue
+        if best is None:
+            best = k
+            continue
+        current = totals[best]
+        assert current is not None
+        if total < current - TIE * max(1.0, abs(current)):
+            best = k
+    return 0 if best is None else best
+
+
+def hand_phrase(label: str | None) -> str:
+    if label is None:
+        return ""
+    if label == "both":
+        return " with both hands"
+    if label in ("left", "right"):
+        return f" with the {label} hand"
+    return f" with {label}"
+
+
+def merge_reasons(options: Sequence[HandOption]) -> list[str]:
+    """Each option's reasons with its hand named; one said by every hand is said once."""
+    out: list[str] = []
+    every = set.intersection(*(set(o.reasons) for o in options)) if options else set()
+    several = len(options) > 1
+    for option in options:
+        for reason in option.reasons:
+            if several and reason in every:
+                text = reason.format(hand=" with either hand" if len(options) == 2
+                                     else " with any hand")
+            else:
+                text = reason.format(hand=hand_phrase(option.label))
+            if text not in out:
+                out.append(text)
+    return out
