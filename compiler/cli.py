@@ -592,7 +592,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except BrokenPipeError:
         return EXIT_OK
     except Exception as error:  # noqa: BLE001 - the last line of defence against tracebacks
-        if type(error).__name__ == "SearchLimit":
+        from compiler.solve.errors import SearchLimit
+
+        if isinstance(error, SearchLimit):
             # The A* reference gave up on an instance too large for it: a limit, not a bug.
             print(f"rolecast: error: {error} (use --solver cpsat)", file=sys.stderr)
             return EXIT_INVALID

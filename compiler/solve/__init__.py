@@ -1,35 +1,52 @@
-"""Allocation and schedule: from an AND/OR graph and a cost table to a plan's choices and times.
+"""The solve stage: from an AND/OR graph and a cost table to a plan's choices and times.
 
-`solve()` is the entry point (see api.py); `dp`, `cpsat` and `astar` are the three ways of finding
-the plan, and `problem` is the common, integer-scaled reading of the input they share.
+`solve()` is the entry point (api.py) and `Solution` its answer (solution.py); `problem` is the
+common, integer-scaled reading of the input every solver shares; `dp` proves the optimal cost,
+`cpsat` (with its model in `cpsat_model`) and `astar` are the two ways of finding the plan, and
+`schedule` and `scope` what they share. The names below are loaded on first use, so importing
+this package (for `NoFeasiblePlan` or `Pin`) does not load OR-Tools.
 """
 
-from compiler.solve.api import (
-    AgentSequence,
-    Assignment,
-    NoFeasiblePlan,
-    ObjectiveLevel,
-    Recost,
-    SettingsLike,
-    Solution,
-    TimedSequence,
-    solve,
-)
-from compiler.solve.astar import SearchLimit
-from compiler.solve.problem import COST_RESOLUTION, TIME_RESOLUTION, Pin
+from __future__ import annotations
+
+from importlib import import_module
+from typing import TYPE_CHECKING, Any
+
+_EXPORTS = {
+    "Assignment": "compiler.solve.solution",
+    "ObjectiveLevel": "compiler.solve.solution",
+    "Recost": "compiler.solve.solution",
+    "Solution": "compiler.solve.solution",
+    "TimedSequence": "compiler.solve.solution",
+    "NoFeasiblePlan": "compiler.solve.errors",
+    "SearchLimit": "compiler.solve.errors",
+    "COST_RESOLUTION": "compiler.solve.problem",
+    "TIME_RESOLUTION": "compiler.solve.problem",
+    "Pin": "compiler.solve.problem",
+    "SettingsLike": "compiler.solve.api",
+    "solve": "compiler.solve.api",
+}
+
+if TYPE_CHECKING:
+    from compiler.solve.api import SettingsLike, solve
+    from compiler.solve.errors import NoFeasiblePlan, SearchLimit
+    from compiler.solve.problem import COST_RESOLUTION, TIME_RESOLUTION, Pin
+    from compiler.solve.solution import (
+        Assignment,
+        ObjectiveLevel,
+        Recost,
+        Solution,
+        TimedSequence,
+    )
+
+
+def __getattr__(name: str) -> Any:
+    if name in _EXPORTS:
+        return getattr(import_module(_EXPORTS[name]), name)
+    raise AttributeError(f"module 'compiler.solve' has no attribute {name!r}")
+
 
 __all__ = [
-    "COST_RESOLUTION",
-    "TIME_RESOLUTION",
-    "AgentSequence",
-    "Assignment",
-    "NoFeasiblePlan",
-    "ObjectiveLevel",
-    "Pin",
-    "Recost",
-    "SearchLimit",
-    "SettingsLike",
-    "Solution",
-    "TimedSequence",
-    "solve",
+    "COST_RESOLUTION", "TIME_RESOLUTION", "Assignment", "NoFeasiblePlan", "ObjectiveLevel", "Pin",
+    "Recost", "SearchLimit", "SettingsLike", "Solution", "TimedSequence", "solve",
 ]

@@ -23,38 +23,21 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable, Iterable, Mapping, Sequence
-from typing import Literal, Protocol
-
-from pydantic import BaseModel, ConfigDict
+from collections.abc import Iterable, Mapping, Sequence
+from typing import Protocol
 
 from compiler.andor.graph import AndOrGraph
-from compiler.base.diagnostics import Diagnostic, SpecError
+from compiler.base import defaults
+from compiler.base.choices import OBJECTIVES, SOLVERS, Objective, PlanStatus, SolverName
+from compiler.base.diagnostics import Diagnostic
 from compiler.cost.table import CostTable
 from compiler.solve.astar import solve_astar
-from compiler.solve.cpsat import RawSolution, solve_cpsat
+from compiler.solve.cpsat import solve_cpsat
 from compiler.solve.dp import DPResult, explain, run_dp
-from compiler.solve.problem import (
-    COST_RESOLUTION,
-    Pin,
-    Problem,
-    build_problem,
-)
-
-Objective = Literal["cost", "makespan"]
-AgentSequence = dict[str, list[str]]
-"""agent -> the tasks it does, in the order it does them (by start time)."""
-TimedSequence = dict[str, list[tuple[str, float, float]]]
-"""agent -> (task, start, end) of the tasks it does, by start time (s)."""
-Recost = Callable[[TimedSequence], CostTable]
-
-
-class NoFeasiblePlan(SpecError):
-    """No plan can make the goal: every explanation points at the spec line that causes it."""
-
-    @property
-    def explanations(self) -> list[Diagnostic]:
-        return self.diagnostics
+from compiler.solve.errors import NoFeasiblePlan
+from compiler.solve.problem import COST_RESOLUTION, Pin, Problem, build_problem
+from compiler.solve.raw import RawSolution
+from compiler.solve.solution import Assignment, ObjectiveLevel, Recost, Solution
 
 
 class SettingsLike(Protocol):
@@ -76,106 +59,15 @@ class SettingsLike(Protocol):
     def seed(self) -> int: ...
 
 
-class _Model(BaseModel):
-    model_config = ConfigDict(frozen=True, extra="forbid")
-
-
-class Assignment(_Model):
-    agent: str
-    start: float
-    """s"""
-    end: float
-    """s"""
-    pinned: bool = False
-    """Done or running when this plan was made: kept as it happened."""
-
-
-class ObjectiveLevel(_Model):
-    name: Objective
-    value: float
-    bound: float | None
-    """Proven bound on this level given the levels before it (None: none proven)."""
-    gap: float | None
-    """(value - bound) / value; 0 when proven optimal."""
-    optimal: bool
-
-
-class Solution(_Model):
-    solver: Literal["cpsat", "astar"]
-    status: Literal["OPTIMAL", "FEASIBLE", "HEURISTIC"]
-    """OPTIMAL: every level of the objective is proven optimal. FEASIBLE: a plan, not proven
-    optimal (`notes` says why). HEURISTIC: CP-SAT gave no plan; this is the greedy list schedule
-    of the DP's cost-optimal tree (`notes` says why), its makespan not optimised."""
-    method: str
-    chosen: list[str]
-    """The chosen hyperarcs, in the graph's order."""
-    assignment: dict[str, Assignment]
-    """Every task of a chosen hyperarc."""
-    cost: float
-    makespan: float
-    objective: list[Objective]
-    levels: list[ObjectiveLevel]
-    wall_s: float
-    reproducible: bool
-    """Same input, same plan: the solve ended with a proof before the time limit."""
-    workers: int
-    seed: int
-    costs: CostTable
-    """The costs this solution is measured with (with accumulated fatigue: the recomputed ones)."""
-    hyperarc_cost: dict[str, float | None]
-    """Own tasks' cost: as assigned if chosen, at their cheapest if not; None if blocked."""
-    subtree_cost: dict[str, float | None]
-    """The cheapest plan for the hyperarc's node that uses this hyperarc (own + children)."""
-    blocked: dict[str, str]
-    """Why a hyperarc cannot be used (its cost is None)."""
-    fatigue: Literal["independent", "accumulated"] = "independent"
-    iterations: int = 1
-    converged: bool = True
-    converged_reason: str | None = None
-    """With accumulated fatigue and converged False: why the plan and its costs may not agree."""
-    time_resolution: float
-    cost_resolution: float = COST_RESOLUTION
-    notes: list[str] = []
-    """Why the plan is less than proven optimal and reproducible, in words (empty: it is both)."""
-
-    @property
-    def bound(self) -> float | None:
-        return self.levels[0].bound if self.levels else None
-
-    @property
-    def gap(self) -> float | None:
-        return self.levels[0].gap if self.levels else None
-
-    def sequences(self) -> AgentSequence:
-        """agent -> its tasks by start time."""
-        return {agent: [t for t, _, _ in rows] for agent, rows in self.timed_sequences().items()}
-
-    def timed_sequences(self) -> TimedSequence:
-        """agent -> (task, start, end) by start time (the argument recost() receives)."""
-        order = {t: i for i, t in enumerate(self.costs.costs)}
-        result: TimedSequence = {}
-        for task, a in sorted(self.assignment.items(),
-                              key=lambda kv: (kv[1].start, order.get(kv[0], 0))):
-            result.setdefault(a.agent, []).append((task, a.start, a.end))
-        return result
-
-    def schedule_key(self) -> tuple[tuple[str, tuple[tuple[str, int, int], ...]], ...]:
-        """The plan's choices as a comparable value: every agent's tasks with their times."""
-        tick = self.time_resolution
-        return tuple(sorted(
-            (agent, tuple((t, round(start / tick), round(end / tick)) for t, start, end in rows))
-            for agent, rows in self.timed_sequences().items()))
-
-
 def solve(
     graph: AndOrGraph,
     costs: CostTable,
     settings: SettingsLike | None = None,
     *,
     objective: Sequence[Objective] | None = None,
-    solver: Literal["cpsat", "astar"] | None = None,
+    solver: SolverName | None = None,
     time_limit: float | None = None,
-    workers: int = 8,
+    workers: int = defaults.CPSAT_WORKERS,
     seed: int | None = None,
     pinned: Mapping[str, Pin] | None = None,
     forbidden: Iterable[tuple[str, str]] | None = None,
@@ -195,16 +87,17 @@ def solve(
     search cut short stops depends on the input, not on the machine's load.
     Raises NoFeasiblePlan (with explanations), ValueError for inconsistent pins.
     """
-    order = tuple(objective or (settings.objective if settings else ("cost", "makespan")))
-    if not order or any(o not in ("cost", "makespan") for o in order) or len(set(order)) < len(
+    order = tuple(objective or (settings.objective if settings else defaults.OBJECTIVE))
+    if not order or any(o not in OBJECTIVES for o in order) or len(set(order)) < len(
         order
     ):
         raise ValueError(f"objective must rank 'cost' and 'makespan', got {order}")
-    name = solver or (settings.solver if settings else "cpsat")
-    if name not in ("cpsat", "astar"):
+    name = solver or (settings.solver if settings else defaults.SOLVER)
+    if name not in SOLVERS:
         raise ValueError(f"unknown solver '{name}'")
-    limit = time_limit if time_limit is not None else (settings.time_limit if settings else 30.0)
-    rng = seed if seed is not None else (settings.seed if settings else 7)
+    limit = time_limit if time_limit is not None else (
+        settings.time_limit if settings else defaults.TIME_LIMIT)
+    rng = seed if seed is not None else (settings.seed if settings else defaults.SEED)
     fatigue = settings.fatigue if settings else "independent"
     started = time.perf_counter()
 
@@ -338,7 +231,7 @@ def _solution(
         elif dp.arc_cost.get(arc_name) is None:
             blocked[arc_name] = "a child cannot be made, or the choice would discard done work"
     if raw.status == "HEURISTIC":
-        status: Literal["OPTIMAL", "FEASIBLE", "HEURISTIC"] = "HEURISTIC"
+        status: PlanStatus = "HEURISTIC"
     else:
         status = "OPTIMAL" if all(lv.optimal for lv in levels) else "FEASIBLE"
     return Solution(
@@ -349,8 +242,8 @@ def _solution(
         assignment=assignment,
         cost=cost,
         makespan=makespan,
-        objective=[o for o in ("cost", "makespan") if o in order] if order[0] == "cost"
-        else [o for o in ("makespan", "cost") if o in order],
+        objective=[o for o in OBJECTIVES if o in order] if order[0] == "cost"
+        else [o for o in reversed(OBJECTIVES) if o in order],
         levels=levels,
         wall_s=raw.wall_s,
         reproducible=raw.reproducible,

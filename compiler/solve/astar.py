@@ -22,17 +22,16 @@ import math
 import time
 from dataclasses import dataclass
 
-from compiler.solve.cpsat import Level, RawSolution
+from compiler.solve.errors import SearchLimit
 from compiler.solve.problem import Problem
+from compiler.solve.raw import Level, RawSolution
 from compiler.solve.schedule import greedy_schedule, makespan_ticks
 
 
-class SearchLimit(RuntimeError):
-    """A* expanded its budget of states without reaching the goal."""
-
-
 @dataclass(frozen=True)
-class _Step:
+class _ArcChoice:
+    """A hyperarc's own tasks at their cheapest: the cost, and the agent of each task."""
+
     cost: float
     agents: dict[str, str]
 
@@ -54,8 +53,8 @@ def _group_cost(problem: Problem, group: tuple[str, ...]) -> tuple[float, list[s
     return best
 
 
-def _own_costs(problem: Problem) -> dict[str, _Step]:
-    steps: dict[str, _Step] = {}
+def _own_costs(problem: Problem) -> dict[str, _ArcChoice]:
+    steps: dict[str, _ArcChoice] = {}
     for name, arc in problem.graph.hyperarcs.items():
         total, agents = 0.0, dict[str, str]()
         for group in (g for stage in arc.stages for g in stage):
@@ -65,7 +64,7 @@ def _own_costs(problem: Problem) -> dict[str, _Step]:
             total += found[0]
             agents.update(zip(group, found[1], strict=True))
         else:
-            steps[name] = _Step(total, agents)
+            steps[name] = _ArcChoice(total, agents)
     return steps
 
 
