@@ -261,7 +261,7 @@ def cmd_compile(args: argparse.Namespace) -> int:
     from compiler.andor.load import load_spec
     from compiler.base.atomic import check_writable
     from compiler.pipeline import compile_spec, default_plan_path
-    from compiler.plan import write_plan
+    from compiler.plan.read import write_plan
     from compiler.report import hyperarc_table, solver_summary, table_two, timeline
 
     check_spec_path(args.spec)
@@ -296,8 +296,9 @@ def cmd_compile(args: argparse.Namespace) -> int:
 
 
 def cmd_verify(args: argparse.Namespace) -> int:
-    from compiler.plan import PlanFileError, read_plan
-    from compiler.verify import verify_plan
+    from compiler.plan.model import PlanFileError
+    from compiler.plan.read import read_plan
+    from compiler.plan.verify import verify_plan
 
     if Path(args.plan).is_dir():
         raise UsageError(f"{args.plan} is a directory, not a plan file")
@@ -308,7 +309,7 @@ def cmd_verify(args: argparse.Namespace) -> int:
         return EXIT_INVALID
     violations = verify_plan(plan)
     if args.spec and not violations:
-        from compiler.verify_costs import against_spec
+        from compiler.plan.against_spec import against_spec
 
         if not Path(args.spec).is_file():
             raise UsageError(f"no such spec file: {args.spec}")
@@ -332,7 +333,7 @@ def cmd_verify(args: argparse.Namespace) -> int:
 def cmd_schema(args: argparse.Namespace) -> int:
     import json
 
-    from compiler.plan import plan_json_schema
+    from compiler.plan.read import plan_json_schema
 
     print(json.dumps(plan_json_schema(), indent=2))
     return EXIT_OK

@@ -33,7 +33,7 @@ def _plan_data(path: Path, plan_path: Path, resume: bool,
                               "run cannot resume")
         return data
     from compiler.pipeline import compile_spec
-    from compiler.plan import write_plan
+    from compiler.plan.read import write_plan
 
     _, _, plan = compile_spec(path, include=include)
     write_plan(plan, plan_path)

@@ -14,8 +14,11 @@ from pathlib import Path
 from compiler.cost.accumulated import recost as recost_along
 from compiler.cost.analysis import Analysis, Progress, analyse
 from compiler.cost.table import CostTable
-from compiler.plan import Plan, build_plan
-from compiler.solve import Pin, Recost, Solution, TimedSequence, solve
+from compiler.plan.build import build_plan
+from compiler.plan.model import Plan
+from compiler.solve.api import solve
+from compiler.solve.problem import Pin
+from compiler.solve.solution import Recost, Solution, TimedSequence
 
 
 def default_plan_path(spec_path: str | os.PathLike[str]) -> Path:

@@ -194,8 +194,9 @@ def read_plan_data(path: str | Path) -> dict[str, Any]:
     run that waits forever (two tasks of a `together` on one agent). The pydantic model and
     the verifier cost the start about 0.15 s; OR-Tools is still loaded only for a replan.
     """
-    from compiler.plan import PlanFileError, plan_from_json, read_plan_json
-    from compiler.verify import verify_plan
+    from compiler.plan.model import PlanFileError
+    from compiler.plan.read import plan_from_json, read_plan_json
+    from compiler.plan.verify import verify_plan
 
     where = str(path)
     try:
@@ -377,8 +378,8 @@ class SolverReplan:
     def prepare(self) -> tuple[Any, Any, Any]:
         if self._ready is None:
             from compiler.cost.table import CostTable
-            from compiler.plan import Plan
-            from compiler.solve import solve  # noqa: F401  (the import is the slow part)
+            from compiler.plan.model import Plan
+            from compiler.solve.api import solve  # noqa: F401  (the import is the slow part
 
             plan = Plan.model_validate(dict(self.data))
             costs = CostTable(costs={t.name: dict(t.costs) for t in plan.tasks})
@@ -386,7 +387,8 @@ class SolverReplan:
         return self._ready
 
     def __call__(self, request: ReplanRequest) -> Assignment | None:
-        from compiler.solve import NoFeasiblePlan, solve
+        from compiler.solve.api import solve
+        from compiler.solve.errors import NoFeasiblePlan
 
         plan, graph, costs = self.prepare()
         if request.costs is not None:

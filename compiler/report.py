@@ -11,7 +11,7 @@ from rich.text import Text
 from compiler.andor.graph import AndOrGraph
 from compiler.cost.table import CostTable
 from compiler.language.spec import Spec
-from compiler.plan import Plan
+from compiler.plan.model import Plan
 
 BAR_WIDTH = 30
 

@@ -7,7 +7,8 @@ interval built as (start, size, end) over an end *variable*, 9.15 proves the mod
 during presolve's probing ("INFEASIBLE: 'during probing initial propagation'"), and with presolve
 off as well, though leaving the optional task out (presence false) is a solution. 9.14 solves the
 same model (measured); so does 9.15 once the optional interval's end is the expression
-start + size. rolecast's model (compiler/solve/cpsat_model.py) builds every optional interval that way.
+start + size. rolecast's model (compiler/solve/cpsat_model.py) builds every optional interval
+that way.
 
 The first test is the bug report: it states the right answer, and is expected to fail on exactly
 the releases that have the bug; once OR-Tools fixes it, the test passes there and the xfail mark,

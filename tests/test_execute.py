@@ -363,7 +363,7 @@ def test_big_plan_runs_to_completion_quickly() -> None:
 def test_the_fixtures_are_valid_plans(data: dict[str, object]) -> None:
     """The hand-built plans pass the project's independent plan check, like compiled ones."""
     from compiler.plan import Plan
-    from compiler.verify import verify_plan
+    from compiler.plan.verify import verify_plan
 
     assert [str(v) for v in verify_plan(Plan.model_validate(data))] == []
 

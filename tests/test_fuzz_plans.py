@@ -29,9 +29,9 @@ from hypothesis import strategies as st
 from bench.instances import Params, generate, paper_frame, spec_for
 from compiler.execute import Session, WorkerSim
 from compiler.plan import PlanFileError, build_plan, read_plan
+from compiler.plan.verify import verify_plan
 from compiler.plan_view import PlanDataError, read_plan_data, view_from_dict
 from compiler.solve import solve
-from compiler.verify import verify_plan
 
 FUZZ = settings(
     derandomize=True,

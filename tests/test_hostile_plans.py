@@ -19,8 +19,8 @@ import pytest
 
 from bench.instances import paper_frame, sized, spec_for
 from compiler.plan import Plan, PlanFileError, build_plan, read_plan
+from compiler.plan.verify import verify_plan
 from compiler.solve import solve
-from compiler.verify import verify_plan
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "examples" / "aluminium_frame.asm"
@@ -134,7 +134,7 @@ def refusal(data: dict[str, Any], path: Path) -> str:
         plan = read_plan(path)
     except PlanFileError as error:
         return str(error)
-    return "\n".join(f"{v} {v.subjects}" for v in verify_plan(plan))
+    return "\n".join(str(v) for v in verify_plan(plan))
 
 
 @pytest.mark.parametrize("name", sorted(SEMANTIC))

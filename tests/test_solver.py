@@ -27,10 +27,10 @@ from compiler.base.diagnostics import SpecError
 from compiler.cost.table import AgentTaskCost, CostTable
 from compiler.language.spec import Settings
 from compiler.plan import build_plan
+from compiler.plan.verify import verify_plan
 from compiler.solve import NoFeasiblePlan, Recost, SearchLimit, Solution, solve
 from compiler.solve.dp import run_dp
 from compiler.solve.problem import build_problem, min_cost_assignment
-from compiler.verify import verify_plan
 
 ROOT = Path(__file__).resolve().parents[1]
 

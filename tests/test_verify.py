@@ -11,8 +11,8 @@ import pytest
 
 from bench.instances import Instance, Params, generate, paper_frame, sized, spec_for
 from compiler.plan import Plan, build_plan
+from compiler.plan.verify import verify_plan
 from compiler.solve import solve
-from compiler.verify import verify_plan
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -93,7 +93,7 @@ def test_every_solver_plan_passes(options: dict[str, Any]) -> None:
 
 
 def test_verify_needs_no_solver() -> None:
-    code = ("import sys, compiler.verify; "
+    code = ("import sys, compiler.plan.verify; "
             "assert not [m for m in sys.modules if m.startswith(('ortools', 'compiler.solve'))]")
     subprocess.run([sys.executable, "-c", code], cwd=ROOT, check=True)
 

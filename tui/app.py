@@ -450,7 +450,7 @@ def _compile_job(spec: Path, plan_path: Path, log_path: Path, resume: bool, sim:
         from compiler import pipeline
         from compiler.base.atomic import WriteError
         from compiler.base.diagnostics import SpecError, render_all
-        from compiler.plan import write_plan
+        from compiler.plan.read import write_plan
 
         try:
             _, _, plan = pipeline.compile_spec(spec, progress=progress, include=include)

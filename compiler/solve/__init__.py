@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Any
 
 _EXPORTS = {
     "Assignment": "compiler.solve.solution",
-    "ObjectiveLevel": "compiler.solve.solution",
+    "ObjectiveLevel": "compiler.base.levels",
     "Recost": "compiler.solve.solution",
     "Solution": "compiler.solve.solution",
     "TimedSequence": "compiler.solve.solution",
@@ -28,16 +28,11 @@ _EXPORTS = {
 }
 
 if TYPE_CHECKING:
+    from compiler.base.levels import ObjectiveLevel
     from compiler.solve.api import SettingsLike, solve
     from compiler.solve.errors import NoFeasiblePlan, SearchLimit
     from compiler.solve.problem import COST_RESOLUTION, TIME_RESOLUTION, Pin
-    from compiler.solve.solution import (
-        Assignment,
-        ObjectiveLevel,
-        Recost,
-        Solution,
-        TimedSequence,
-    )
+    from compiler.solve.solution import Assignment, Recost, Solution, TimedSequence
 
 
 def __getattr__(name: str) -> Any:

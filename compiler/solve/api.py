@@ -30,6 +30,7 @@ from compiler.andor.graph import AndOrGraph
 from compiler.base import defaults
 from compiler.base.choices import OBJECTIVES, SOLVERS, Objective, PlanStatus, SolverName
 from compiler.base.diagnostics import Diagnostic
+from compiler.base.levels import ObjectiveLevel
 from compiler.cost.table import CostTable
 from compiler.solve.astar import solve_astar
 from compiler.solve.cpsat import solve_cpsat
@@ -37,7 +38,7 @@ from compiler.solve.dp import DPResult, explain, run_dp
 from compiler.solve.errors import NoFeasiblePlan
 from compiler.solve.problem import COST_RESOLUTION, Pin, Problem, build_problem
 from compiler.solve.raw import RawSolution
-from compiler.solve.solution import Assignment, ObjectiveLevel, Recost, Solution
+from compiler.solve.solution import Assignment, Recost, Solution
 
 
 class SettingsLike(Protocol):

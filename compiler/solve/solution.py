@@ -10,6 +10,7 @@ from __future__ import annotations
 from collections.abc import Callable
 
 from compiler.base.choices import FatigueMode, Objective, PlanStatus, SolverName
+from compiler.base.levels import ObjectiveLevel
 from compiler.base.models import Model
 from compiler.cost.table import CostTable
 from compiler.solve.problem import COST_RESOLUTION
@@ -29,18 +30,6 @@ class Assignment(Model):
     """s"""
     pinned: bool = False
     """Done or running when this plan was made: kept as it happened."""
-
-
-class ObjectiveLevel(Model):
-    """One level of the objective: its value, the bound proven on it, and whether it is optimal."""
-
-    name: Objective
-    value: float
-    bound: float | None
-    """Proven bound on this level given the levels before it (None: none proven)."""
-    gap: float | None
-    """(value - bound) / value; 0 when proven optimal."""
-    optimal: bool
 
 
 class Solution(Model):

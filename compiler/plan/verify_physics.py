@@ -15,8 +15,8 @@ again here, sharing no code with the cost stage (compiler/cost/, compiler/bodies
 - the weighted terms of eq. (7) add up: bD * sum |log D| over the steps with a pose,
   bV * |log(1 - V)|, and the total.
 
-Only finite costs are checked. A plan without the keys these checks need (written by another
-tool, or from a cost table of another source) is checked structurally only, by compiler/verify.py.
+Only finite costs are checked. A plan without the keys these checks need (written by another tool,
+or from a cost table of another source) is checked structurally only, by compiler/plan/verify.py.
 """
 
 from __future__ import annotations
@@ -30,8 +30,8 @@ import numpy as np
 import pinocchio as pin
 
 from compiler.cost.table import AgentTaskCost, StepCost
-from compiler.plan import Plan, PlanAgent, PlanPose
-from compiler.verify import Violation
+from compiler.plan.model import Plan, PlanAgent, PlanPose
+from compiler.plan.verify import Violation
 
 POSITION_TOL = 1e-3 + 1e-6
 """m: the IK's position tolerance (compiler.bodies.ik.Tolerances), plus float slack."""
@@ -84,7 +84,7 @@ def physics_violations(plan: Plan) -> list[Violation]:
             bodies[agent.name] = _load(agent)
         except (OSError, ValueError, RuntimeError) as error:
             out.append(Violation("physics-model", f"cannot load the model of '{agent.name}' to "
-                                 f"check its configurations and torques: {error}", (agent.name,)))
+                                 f"check its configurations and torques: {error}"))
     poses = {p.name: p for p in plan.poses}
     agents = {a.name: a for a in plan.agents}
     for task in plan.tasks:
@@ -99,8 +99,6 @@ def physics_violations(plan: Plan) -> list[Violation]:
 
 
 # -- models -------------------------------------------------------------------------------------
-
-
 def _load(agent: PlanAgent) -> _Body:
     from compiler.bodies.urdf import clean_urdf
 
@@ -156,8 +154,6 @@ def _standing(model: pin.Model, data: pin.Data) -> np.ndarray:
 
 
 # -- configurations -----------------------------------------------------------------------------
-
-
 def _angle(a: np.ndarray, b: np.ndarray) -> float:
     cos = (float(np.trace(a.T @ b)) - 1.0) * 0.5
     return math.acos(max(-1.0, min(1.0, cos)))
@@ -194,7 +190,7 @@ def _configurations(task: str, agent: str, cost: AgentTaskCost, body: _Body,
                 config = body.configuration(q)
             except KeyError as missing:
                 out.append(Violation("configuration", f"{where}: the model has no joint "
-                                     f"{missing}", (task,)))
+                                     f"{missing}"))
                 continue
             low, high = model.lowerPositionLimit, model.upperPositionLimit
             over = [model.names[j] for j in range(2 if body.floating else 1, model.njoints)
@@ -202,24 +198,23 @@ def _configurations(task: str, agent: str, cost: AgentTaskCost, body: _Body,
                             <= high[model.idx_qs[j]] + LIMIT_TOL)]
             if over:
                 out.append(Violation("configuration", f"{where}: joints outside their limits: "
-                                     f"{', '.join(over)}", (task,)))
+                                     f"{', '.join(over)}"))
             pin.framesForwardKinematics(model, data, config)
             for tcp in held or tcps:
                 if not model.existFrame(tcp):
-                    out.append(Violation("configuration", f"{where}: no TCP frame '{tcp}'",
-                                         (task,)))
+                    out.append(Violation("configuration", f"{where}: no TCP frame '{tcp}'"))
                     continue
                 pose = body.world(data.oMf[model.getFrameId(tcp)].homogeneous)
                 miss = float(np.linalg.norm(pose[:3, 3] - np.asarray(position)))
                 if miss > POSITION_TOL:
                     out.append(Violation("configuration", f"{where}: {tcp} is {miss * 1e3:.2f} mm "
-                                         "from the target by forward kinematics", (task,)))
+                                         "from the target by forward kinematics"))
                 if rpy is not None:
                     turn = _angle(pose[:3, :3], np.asarray(pin.rpy.rpyToMatrix(*rpy)))
                     if turn > ORIENTATION_TOL:
                         out.append(Violation("configuration", f"{where}: {tcp} is "
                                              f"{math.degrees(turn):.2f} deg from the target's "
-                                             "orientation", (task,)))
+                                             "orientation"))
     return out
 
 
@@ -230,8 +225,6 @@ def _step_tcps(step: StepCost, cost: AgentTaskCost) -> list[str]:
 
 
 # -- torques ------------------------------------------------------------------------------------
-
-
 def _static_torques(body: _Body, q: Mapping[str, float], tcps: Sequence[str], load: float,
                     force: float, gravity: float, own_weight: bool) -> dict[str, float]:
     model, data = body.model, body.data
@@ -285,14 +278,11 @@ def _torques(task: str, agent: str, cost: AgentTaskCost, body: _Body,
                 if want is None or abs(want - value) > TORQUE_TOL * (1.0 + abs(want)):
                     out.append(Violation("torque", f"'{task}' on '{agent}', {step.skill} at {what}:"
                                          f" tau of {joint} is {value:.6g} Nm, J^T f at q gives "
-                                         f"{want if want is None else round(want, 6)} Nm",
-                                         (task,)))
+                                         f"{want if want is None else round(want, 6)} Nm"))
     return out
 
 
 # -- fatigue ------------------------------------------------------------------------------------
-
-
 def _segments(cost: AgentTaskCost) -> list[tuple[float, Mapping[str, float], int]]:
     """(duration, torques, step index) of every constant-torque stretch of the chain."""
     out: list[tuple[float, Mapping[str, float], int]] = []
@@ -381,17 +371,15 @@ def _compare(task: str, agent: str, cost: AgentTaskCost, means: Sequence[float],
     for step, v in zip(cost.steps, means, strict=False):
         if abs(step.V - v) > FATIGUE_TOL:
             out.append(Violation("fatigue", f"'{task}' on '{agent}': V after {step.skill} is "
-                                 f"{step.V:.6f}, eqs. (5)-(6) {how} give {v:.6f}", (task,)))
+                                 f"{step.V:.6f}, eqs. (5)-(6) {how} give {v:.6f}"))
     final = means[-1] if means else 0.0
     if abs(cost.V - final) > FATIGUE_TOL:
         out.append(Violation("fatigue", f"'{task}' on '{agent}': V is {cost.V:.6f}, eqs. (5)-(6) "
-                             f"{how} give {final:.6f}", (task,)))
+                             f"{how} give {final:.6f}"))
     return out
 
 
 # -- eq. (7) ------------------------------------------------------------------------------------
-
-
 def _terms(task: str, agent: PlanAgent, cost: AgentTaskCost) -> list[Violation]:
     out: list[Violation] = []
     w = agent.weights
@@ -405,6 +393,5 @@ def _terms(task: str, agent: PlanAgent, cost: AgentTaskCost) -> list[Violation]:
     for name, stated, expected in checks:
         if stated is None or abs(stated - expected) > COST_TOL * (1.0 + abs(expected)):
             out.append(Violation("cost-terms", f"'{task}' on '{agent.name}': the {name} term is "
-                                 f"{stated}, eq. (7) from its D and V gives {expected:.6g}",
-                                 (task,)))
+                                 f"{stated}, eq. (7) from its D and V gives {expected:.6g}"))
     return out

@@ -1,12 +1,12 @@
 """`rolecast verify PLAN --spec SPEC`: what only the spec knows, recomputed and compared.
 
-`compiler.verify` checks a plan against itself: every constraint holds and every number adds up.
-It cannot tell whether the costs are the ones the spec gives: an edited plan that lowers another
+`compiler.plan.verify` checks a plan against itself: every constraint holds and every number adds
+up. It cannot tell whether the costs are the ones the spec gives: an edited plan that lowers another
 agent's cost, raises a pose's D or drops a skill from an agent is still self-consistent. Here the
-spec goes through the cost stage again (the reachability cache makes that cheap) and every
-(task, agent) entry of the plan is compared with the one the spec gives, within a tolerance, as
-are the team and the AND/OR graph. With accumulated fatigue a cost depends on the schedule, so
-the spec's costs are carried along the plan's own timeline before they are compared.
+spec goes through the cost stage again (the reachability cache makes that cheap) and every (task,
+agent) entry of the plan is compared with the one the spec gives, within a tolerance, as are the
+team and the AND/OR graph. With accumulated fatigue a cost depends on the schedule, so the spec's
+costs are carried along the plan's own timeline before they are compared.
 """
 
 from __future__ import annotations
@@ -18,8 +18,8 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 from compiler.cost.table import AgentTaskCost, CostTable
-from compiler.plan import Plan
-from compiler.verify import Violation
+from compiler.plan.model import Plan
+from compiler.plan.verify import Violation
 
 if TYPE_CHECKING:
     from compiler.cost.analysis import Analysis
@@ -65,7 +65,7 @@ def compare_costs(plan: Plan, table: CostTable) -> list[Violation]:
                     why = f" ({expected.reason})" if name == "total" and expected.reason else ""
                     out.append(Violation(
                         "spec-cost", f"task '{task.name}' for '{agent}': the plan's {name} is "
-                        f"{_show(mine)}, the spec gives {_show(theirs)}{why}", (task.name,)))
+                        f"{_show(mine)}, the spec gives {_show(theirs)}{why}"))
                     break
     return out
 
@@ -76,28 +76,28 @@ def _team_and_graph(plan: Plan, analysis: Analysis) -> list[Violation]:
     mine = {a.name: a for a in plan.agents}
     for name in sorted(set(mine) ^ set(spec.agents)):
         where = "the plan" if name in mine else "the spec"
-        out.append(Violation("spec-team", f"agent '{name}' is only in {where}", (name,)))
+        out.append(Violation("spec-team", f"agent '{name}' is only in {where}"))
     for name in sorted(set(mine) & set(spec.agents)):
         agent, declared = mine[name], spec.agents[name]
         if (agent.kind, sorted(agent.skills)) != (declared.kind, sorted(declared.skills)):
             out.append(Violation("spec-team", f"agent '{name}' is a {agent.kind} with skills "
                                  f"{', '.join(agent.skills)} in the plan; the spec makes it a "
-                                 f"{declared.kind} with {', '.join(declared.skills)}", (name,)))
+                                 f"{declared.kind} with {', '.join(declared.skills)}"))
         weights = declared.weights.model_dump()
         if any(_differs(getattr(agent.weights, k), v) for k, v in weights.items()):
             out.append(Violation("spec-team", f"agent '{name}' has other weights in the plan "
-                                 "than in the spec", (name,)))
+                                 "than in the spec"))
     arcs = {h.name: h for h in plan.hyperarcs}
     for name in sorted(set(arcs) ^ set(graph.hyperarcs)):
         where = "the plan" if name in arcs else "the spec"
-        out.append(Violation("spec-graph", f"hyperarc '{name}' is only in {where}", (name,)))
+        out.append(Violation("spec-graph", f"hyperarc '{name}' is only in {where}"))
     for name in sorted(set(arcs) & set(graph.hyperarcs)):
         arc, built = arcs[name], graph.hyperarcs[name]
         stages = [[list(g) for g in stage] for stage in built.stages]
         if (arc.makes, list(arc.from_), list(arc.tasks), arc.stages) != (
                 built.makes, list(built.children), list(built.tasks), stages):
             out.append(Violation("spec-graph", f"hyperarc '{name}' differs from the spec's "
-                                 "(what it makes, from what, or its tasks and stages)", (name,)))
+                                 "(what it makes, from what, or its tasks and stages)"))
     if plan.goal != graph.goal:
         out.append(Violation("spec-graph", f"the plan's goal is '{plan.goal}', the spec's "
                              f"'{graph.goal}'"))

@@ -1,0 +1,283 @@
+"""The plan file, version 1: the contract other tools read (docs/plan.md).
+
+The keys of plan.md are kept exactly; this module adds only keys, never renames:
+- `goal` and `nodes` (every node with its parts and its alternatives) and, per hyperarc, `kind`,
+  `stages` (a list of stages, a stage a list of groups, a group the tasks that start together),
+  `reason` (why `cost` is null) and `subtree_cost` (the least cost of making its node by this
+  hyperarc: its own tasks at their least cost plus each child made at its least cost; the
+  "through it" column of `rolecast compile`).
+  With them a plan carries its whole AND/OR graph, so `verify_plan` can recheck every constraint
+  and the objective without the spec, the cost stage or the solver.
+- per task, `pinned` (done or running when the plan was made, so its times are history, not the
+  cost table's duration).
+- per agent, `threshold_unit` beside `threshold`: a threshold of "%" is a share of each joint's
+  effort limit, which only the URDF knows.
+- in `solver`, every level of the objective with its own bound, gap and proof, and what makes the
+  plan reproducible (workers, seed, resolutions); `converged_reason` when, with accumulated
+  fatigue, the plan and its recomputed costs may not agree; `notes`, why the plan is less than a
+  proven, reproducible optimum; and the status `HEURISTIC` beside plan.md's two, for a plan that
+  is the greedy list schedule CP-SAT's failure left (notes say which failure).
+- what the physical checks of `rolecast verify` (compiler/plan/verify_physics.py) need to recompute
+  every finite cost without the spec: `poses` (world position, and orientation when the pose has
+  one), `physics` (the effort model, gravity and the sampling of eq. 2) and, per agent, `base`,
+  `body` (a human's stature and mass: the model is generated from them), `tcp` and
+  `fatigue_joints` (each tracked joint's capacity and threshold in Nm, and the TCP whose arm it
+  belongs to). Each step's `reach` names its `tcp`, and a transport's `path` lists its points.
+
+A hyperarc's `cost` is the cost of its own tasks: as assigned when chosen, at their cheapest (the
+DP's value) when not, null with a `reason` when no agent assignment exists. Infinite costs are
+null everywhere; the file never holds inf or NaN.
+"""
+
+from __future__ import annotations
+
+from functools import cached_property
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from compiler.base.choices import (
+    AgentKind,
+    EffortMode,
+    FatigueMode,
+    HyperarcKind,
+    Objective,
+    PlanStatus,
+    SolverName,
+    ThresholdUnit,
+)
+from compiler.base.levels import ObjectiveLevel
+from compiler.cost.table import AgentTaskCost, Triple
+
+FORMAT: Literal["rolecast-plan"] = "rolecast-plan"
+VERSION: Literal[1] = 1
+
+
+class _Model(BaseModel):
+    model_config = ConfigDict(
+        frozen=True, extra="forbid", validate_by_name=True, validate_by_alias=True,
+        serialize_by_alias=True,
+    )
+
+
+class SpecRef(_Model):
+    path: str
+    sha256: str
+
+
+class Source(_Model):
+    file: str
+    line: int
+    column: int
+
+    def __str__(self) -> str:
+        return f"{self.file}:{self.line}:{self.column}"
+
+
+class PlanWeights(_Model):
+    complexity: float
+    dexterity: float
+    effort: float
+
+
+class PlanPlacement(_Model):
+    position: Triple
+    """m, world frame"""
+    rpy: Triple
+    """rad, R = Rz(y) Ry(p) Rx(r)"""
+
+
+class PlanBody(_Model):
+    height: float
+    """m"""
+    mass: float
+    """kg"""
+
+
+class PlanJoint(_Model):
+    """A joint whose fatigue is tracked (eqs. 4-6), with its parameters resolved."""
+
+    name: str
+    capacity: float
+    """C_i of eq. (4), Nm s"""
+    threshold: float
+    """tau_th,i of eq. (4), Nm (a threshold in % already turned into Nm)"""
+    arms: list[str]
+    """The TCPs whose arm this joint belongs to: V of a step done with a TCP is the mean over
+    its arm's joints (eq. 6)."""
+
+
+class PlanAgent(_Model):
+    name: str
+    kind: AgentKind
+    type: str
+    urdf: str | None
+    capacity: list[float]
+    """One value for every joint, or one per joint."""
+    recovery: float
+    threshold: list[float]
+    threshold_unit: ThresholdUnit
+    weights: PlanWeights
+    skills: list[str]
+    base: PlanPlacement | None = None
+    """Where the agent's base stands in the world (a human's: between the soles, on the floor)."""
+    body: PlanBody | None = None
+    """A human's stature and mass, from which the 31-DOF model is generated."""
+    tcp: list[str] = Field(default_factory=list)
+    """The TCP frames, in the agent's order (a human's hands; on a tie the first is taken)."""
+    fatigue_joints: list[PlanJoint] = Field(default_factory=list)
+
+    @property
+    def is_human(self) -> bool:
+        return self.kind == "human"
+
+
+class PlanPose(_Model):
+    name: str
+    position: Triple
+    """m, world frame"""
+    rpy: Triple | None
+    """rad; None when the pose leaves the orientation to the sampling of eq. (2)."""
+
+
+class PlanReachSettings(_Model):
+    radius: float
+    """m"""
+    samples: int
+    step: float
+    """rad"""
+    seed: int
+
+
+class PlanPhysics(_Model):
+    """The physical model the costs were computed with."""
+
+    effort: EffortMode
+    """external: tau = J^T f_ext of the load and force; body: the agent's own weight, -g(q), too."""
+    gravity: float
+    """m/s^2"""
+    reach: PlanReachSettings
+
+
+class PlanNode(_Model):
+    name: str
+    parts: list[str]
+    hyperarcs: list[str]
+    """The alternatives that make this node; empty for a part already in place."""
+
+
+class PlanHyperarc(_Model):
+    name: str
+    kind: HyperarcKind
+    makes: str
+    from_: list[str] = Field(alias="from")
+    chosen: bool
+    tasks: list[str]
+    stages: list[list[list[str]]]
+    cost: float | None
+    reason: str | None = None
+    subtree_cost: float | None = None
+
+
+class PlanTask(_Model):
+    name: str
+    hyperarc: str
+    skills: list[str]
+    source: Source
+    agent: str | None
+    start: float | None
+    end: float | None
+    pinned: bool = False
+    costs: dict[str, AgentTaskCost]
+
+
+class PlanObjective(_Model):
+    cost: float
+    makespan: float
+
+
+class PlanLevel(ObjectiveLevel):
+    # The solver's ObjectiveLevel, as the plan file holds it (one definition of its fields; the
+    # name stays PlanLevel for the JSON Schema).
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+
+class PlanSolver(_Model):
+    name: SolverName
+    status: PlanStatus
+    """HEURISTIC: not the solver's plan but the greedy list schedule it fell back on (notes)."""
+    bound: float | None
+    """Bound on the first level of the objective."""
+    gap: float | None
+    wall_s: float
+    method: str
+    objective: list[Objective]
+    levels: list[PlanLevel]
+    reproducible: bool
+    workers: int
+    seed: int
+    time_resolution: float
+    cost_resolution: float
+    fatigue: FatigueMode
+    iterations: int
+    converged: bool
+    converged_reason: str | None = None
+    """Why the plan and its recomputed costs may not agree (accumulated fatigue, converged
+    false)."""
+    notes: list[str] = []
+    """Why the plan is less than proven optimal and reproducible, in words (empty: it is both)."""
+
+
+class Plan(_Model):
+    format: Literal["rolecast-plan"] = FORMAT
+    version: Literal[1] = VERSION
+    spec: SpecRef
+    agents: list[PlanAgent]
+    goal: str
+    nodes: list[PlanNode]
+    hyperarcs: list[PlanHyperarc]
+    tasks: list[PlanTask]
+    objective: PlanObjective
+    solver: PlanSolver
+    poses: list[PlanPose] = Field(default_factory=list)
+    physics: PlanPhysics | None = None
+
+    def to_json(self) -> str:
+        return self.model_dump_json(indent=2, by_alias=True) + "\n"
+
+    # -- lookups by name (built once; a Plan never changes) -------------------------------------
+
+    @cached_property
+    def _by_name(self) -> dict[str, dict[str, Any]]:
+        return {
+            "task": {t.name: t for t in self.tasks},
+            "agent": {a.name: a for a in self.agents},
+            "hyperarc": {h.name: h for h in self.hyperarcs},
+            "node": {n.name: n for n in self.nodes},
+        }
+
+    @cached_property
+    def task_order(self) -> dict[str, int]:
+        """Each task's position in the plan file: the tie-break of every ordering by time."""
+        return {t.name: k for k, t in enumerate(self.tasks)}
+
+    def task(self, name: str) -> PlanTask:
+        found: PlanTask = self._by_name["task"][name]
+        return found
+
+    def agent(self, name: str) -> PlanAgent:
+        found: PlanAgent = self._by_name["agent"][name]
+        return found
+
+    def hyperarc(self, name: str) -> PlanHyperarc:
+        found: PlanHyperarc = self._by_name["hyperarc"][name]
+        return found
+
+    def alternatives(self, node: str) -> list[str]:
+        """The hyperarcs that make a node (empty for a part in place, or a name not in the plan)."""
+        found = self._by_name["node"].get(node)
+        return list(found.hyperarcs) if found is not None else []
+
+
+class PlanFileError(ValueError):
+    """A file that is not a readable rolecast plan of this version."""

@@ -1,0 +1,91 @@
+"""Reading and writing the plan file: the one place its JSON becomes the Plan model and back.
+
+A plan is read as any input is (compiler.base.safe_read: a regular file of bounded size,
+bounded integers and nesting), then validated strictly against the model: `true` is not a
+number, `1.0` is not a count, and an unknown key is an error, each named by its task or agent.
+Every reader (verify, a run, the dashboard, the report) gets the same `Plan`, or PlanFileError.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from pydantic import ValidationError
+
+from compiler.base.atomic import write_text_atomic
+from compiler.base.safe_read import PLAN_LIMIT, JSONError, ReadError, load_json, read_bytes
+from compiler.plan.model import FORMAT, VERSION, Plan, PlanFileError
+
+
+def write_plan(plan: Plan, path: str | Path) -> None:
+    """Write atomically: a reader sees the old file or the new one, never half of either."""
+    write_text_atomic(path, plan.to_json())
+
+
+def read_plan_json(path: str | Path) -> dict[str, Any]:
+    """A plan file's JSON object, read as any input is (compiler.base.safe_read: a regular file of
+    at most PLAN_LIMIT bytes; bounded integers and nesting); PlanFileError says what is wrong."""
+    where = str(path)
+    try:
+        raw = read_bytes(path, limit=PLAN_LIMIT, what="a plan")
+    except ReadError as error:
+        raise PlanFileError(f"{where}: cannot read the plan file: {error.reason}") from None
+    try:
+        data: Any = load_json(raw)
+    except JSONError as error:
+        raise PlanFileError(f"{where}: not a plan file: not JSON ({error})") from None
+    if not isinstance(data, dict) or data.get("format") != FORMAT:
+        raise PlanFileError(f"{where}: not a rolecast plan (no \"format\": \"{FORMAT}\")")
+    version = data.get("version")
+    # `True == 1` in Python, and pydantic's Literal[1] takes it: the type is checked here.
+    if type(version) is not int or version != VERSION:
+        raise PlanFileError(
+            f"{where}: a rolecast plan of version {version!r}; "
+            f"this rolecast reads version {VERSION}"
+        )
+    return data
+
+
+_LISTS = {"tasks": "task", "hyperarcs": "hyperarc", "agents": "agent", "nodes": "node"}
+
+
+def _place(data: Any, loc: tuple[int | str, ...]) -> str:
+    """Where a validation error is, in the plan's words: `task 'align_cj': start`."""
+    if len(loc) >= 2 and loc[0] in _LISTS and isinstance(loc[1], int):
+        items = data.get(str(loc[0])) if isinstance(data, dict) else None
+        item = items[loc[1]] if isinstance(items, list) and 0 <= loc[1] < len(items) else None
+        name = item.get("name") if isinstance(item, dict) else None
+        what = _LISTS[str(loc[0])]
+        head = f"{what} {name!r}" if isinstance(name, str) else f"{what} number {loc[1] + 1}"
+        rest = ".".join(str(p) for p in loc[2:])
+        return f"{head}: {rest}" if rest else head
+    return ".".join(str(p) for p in loc) or "(top)"
+
+
+def plan_from_json(data: dict[str, Any], where: str) -> Plan:
+    """The Plan model of a plan file's JSON, validated strictly: `true` is not a number, `1.0`
+    is not a count, and an unknown key is an error; each problem named by its task or agent."""
+    try:
+        return Plan.model_validate(data, strict=True)
+    except ValidationError as error:
+        problems = [f"{_place(data, tuple(e['loc']))}: {e['msg']}" for e in error.errors()[:5]]
+        more = error.error_count() - len(problems)
+        tail = f" (and {more} more)" if more > 0 else ""
+        raise PlanFileError(f"{where}: a corrupt rolecast plan: " + "; ".join(problems)
+                            + tail) from None
+    except RecursionError:
+        raise PlanFileError(f"{where}: a corrupt rolecast plan: nested too deeply") from None
+
+
+def read_plan(path: str | Path) -> Plan:
+    """Read a plan file; PlanFileError says plainly what is wrong with anything else."""
+    return plan_from_json(read_plan_json(path), str(path))
+
+
+def plan_json_schema() -> dict[str, Any]:
+    """The JSON Schema of a version 1 plan (`rolecast schema`)."""
+    schema = Plan.model_json_schema(by_alias=True)
+    schema["$schema"] = "https://json-schema.org/draft/2020-12/schema"
+    schema["title"] = "rolecast plan, version 1"
+    return schema
