@@ -78,13 +78,14 @@ async def _until_live(app: Any, pilot: Any, timeout: float = 30.0) -> None:
 
 def _child_startup(plan: str, log: str) -> None:
     """Runs in the child: the same calls as `rolecast run PLAN`, headless, then report."""
-    from compiler.execute import WorkerSim
-    from compiler.plan_view import SolverReplan, read_plan_data
-    from compiler.runlog import open_run
+    from compiler.execution.events import WorkerSim
+    from compiler.execution.replanning import SolverReplan
+    from compiler.execution.runlog import open_run
+    from compiler.execution.start import read_plan_to_run
     from tui.app import make_app
 
     async def main() -> None:
-        data = read_plan_data(plan)
+        data = read_plan_to_run(plan)
         start = open_run(data, plan_path=plan, log_path=log, resume=False, sim=WorkerSim(),
                          seed=0, replan=SolverReplan(data))
         app = make_app(start=start, paused=True)
@@ -123,13 +124,13 @@ async def key_to_screen(plan: Path, events: int) -> tuple[list[float], int, list
     The repaints are timed by wrapping the screen's compositor refresh (what writes a frame);
     Pilot's own waiting between keys is not counted.
     """
-    from compiler.execute import WorkerSim
-    from compiler.plan_view import read_plan_data
-    from compiler.runlog import open_run
+    from compiler.execution.events import WorkerSim
+    from compiler.execution.runlog import open_run
+    from compiler.execution.start import read_plan_to_run
     from tui.app import make_app
 
     with tempfile.TemporaryDirectory() as tmp:
-        data = read_plan_data(plan)
+        data = read_plan_to_run(plan)
         start = open_run(data, plan_path=str(plan), log_path=Path(tmp) / "k.plan.log",
                          resume=False, sim=WorkerSim(), seed=0, replan=None)
         app = make_app(start=start, paused=True)
@@ -167,14 +168,15 @@ async def key_to_screen(plan: Path, events: int) -> tuple[list[float], int, list
                 kinds.append(str(session.events[-1]["type"]))
         start.log.close()
         worst = sorted(zip(times[1:], kinds[1:], strict=True), reverse=True)[:3]
-        return times, len(data["tasks"]), [f"{k} {t * 1e3:.0f} ms" for t, k in worst]
+        return times, len(data.tasks), [f"{k} {t * 1e3:.0f} ms" for t, k in worst]
 
 
 def session_steps(plan: Path) -> tuple[list[float], int]:
-    from compiler.execute import Session, WorkerSim
-    from compiler.plan_view import read_plan_data, view_from_dict
+    from compiler.execution.events import WorkerSim
+    from compiler.execution.session import Session
+    from compiler.execution.start import read_plan_to_run
 
-    session = Session(view_from_dict(read_plan_data(plan)), sim=WorkerSim(), seed=0)
+    session = Session(read_plan_to_run(plan), sim=WorkerSim(), seed=0)
     times = []
     while True:
         began = time.perf_counter()

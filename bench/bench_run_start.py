@@ -5,8 +5,8 @@
 
 `write` makes the two plans of the dashboard benchmark (the paper's frame, and the 200-task plan of
 tests/exec_fixtures.py). `read` is the part of `rolecast run`'s start that reads a plan: a fresh
-interpreter imports compiler.plan_view, reads the plan with `read_plan_data` (which now validates
-it strictly and runs the verifier) and builds the Session's view of it. Time `read` as a whole
+interpreter imports compiler.execution.start, reads the plan with `read_plan_to_run` (which
+validates it strictly and runs the verifier) and builds the Session of it. Time `read` as a whole
 process with an external timer, against the same command on an older checkout.
 """
 
@@ -30,10 +30,11 @@ def main() -> int:
         (where / "frame.plan.json").write_text(json.dumps(frame_plan(helper=True), indent=2))
         (where / "big.plan.json").write_text(json.dumps(big_plan(200), indent=2))
         return 0
-    from compiler.plan_view import read_plan_data, view_from_dict
+    from compiler.execution.session import Session
+    from compiler.execution.start import read_plan_to_run
 
-    view = view_from_dict(read_plan_data(sys.argv[2]))
-    print(f"{len(view.tasks)} tasks")
+    session = Session(read_plan_to_run(sys.argv[2]))
+    print(f"{len(session.plan.tasks)} tasks")
     return 0
 
 

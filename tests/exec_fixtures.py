@@ -11,7 +11,9 @@ import json
 from pathlib import Path
 from typing import Any
 
-from compiler.plan_view import Assignment, PlanView, Replan, ReplanRequest
+from compiler.execution.allocation import Allocation, Replan, ReplanRequest
+from compiler.plan.model import Plan
+from compiler.plan.read import plan_from_json
 
 PANDA = [f"panda_joint{k}" for k in range(1, 8)]
 RIGHT = [f"right_{j}" for j in ("shoulder_x", "shoulder_y", "shoulder_z", "elbow", "wrist_x",
@@ -273,26 +275,31 @@ def sequence_plan(steps: list[tuple[str, str, float]], kinds: dict[str, str],
     }
 
 
-def fake_replan(view: PlanView, calls: list[ReplanRequest] | None = None) -> Replan:
-    """Moves every task off a forbidden agent to the first agent that may do it; keeps the order."""
+def as_plan(data: dict[str, Any]) -> Plan:
+    """A fixture's JSON as the plan model, validated as a plan file is."""
+    return plan_from_json(data, "fixture")
 
-    def replan(request: ReplanRequest) -> Assignment | None:
+
+def fake_replan(plan: Plan, calls: list[ReplanRequest] | None = None) -> Replan:
+    """Moves every task off a forbidden agent to the first agent that may do it; keeps the order."""
+    given = Allocation.of_plan(plan)
+
+    def replan(request: ReplanRequest) -> Allocation | None:
         if calls is not None:
             calls.append(request)
         placed: dict[str, tuple[str, float, float]] = {}
-        for task, (agent, start, end) in view.assignment.tasks.items():
+        for task, (agent, start, end) in given.tasks.items():
             if task in request.pinned:
                 placed[task] = request.pinned[task]
                 continue
             if (task, agent) in request.forbidden:
-                able = [a for a, c in view.tasks[task].costs.items()
+                able = [a for a, c in plan.task(task).costs.items()
                         if c.total is not None and (task, a) not in request.forbidden]
                 if not able:
                     return None
                 agent = able[0]
             begin = request.release_time + start
             placed[task] = (agent, begin, begin + end - start)
-        return Assignment(view.assignment.chosen, placed, 1.0, max(e for _, _, e in
-                                                                   placed.values()))
+        return Allocation(given.chosen, placed, 1.0, max(e for _, _, e in placed.values()))
 
     return replan

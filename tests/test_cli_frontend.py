@@ -285,7 +285,7 @@ def test_a_module_has_no_assembly_to_compile(command: str, spec: str, tmp_path: 
 def test_the_dashboard_refuses_a_module_before_it_starts(tmp_path: Path,
                                                          capsys: pytest.CaptureFixture[str]
                                                          ) -> None:
-    from tui.app import run_command
+    from tui.run import run_command
 
     empty = tmp_path / "empty.asm"
     empty.write_text("", encoding="utf-8")
@@ -398,18 +398,18 @@ def test_run_headless_prints_events_as_json_lines_and_resumes(tmp_path: Path) ->
 def test_a_run_says_when_its_plan_is_not_the_solvers(tmp_path: Path) -> None:
     """A HEURISTIC plan (or any plan with notes) says so where it runs, dashboard or not."""
     sys.path.insert(0, str(ROOT / "tests"))
-    from exec_fixtures import frame_plan, write
+    from exec_fixtures import as_plan, frame_plan, write
 
-    from compiler.plan_view import solver_notes
+    from compiler.execution.start import solver_notes
 
     data = frame_plan()
     data["solver"].update(status="HEURISTIC", notes=["CP-SAT found no plan within the time "
                                                      "limit (0.05 s)"])
     write(data, tmp_path / "frame.plan.json")
-    (said,) = solver_notes(data)
+    (said,) = solver_notes(as_plan(data))
     assert said == ("the plan is HEURISTIC (not the solver's plan): CP-SAT found no plan within "
                     "the time limit (0.05 s)")
     result = rolecast("run", "frame.plan.json", "--headless", cwd=tmp_path)
     assert result.returncode == 0, result.stderr
     assert f"rolecast run: {said}" in result.stderr
-    assert solver_notes(frame_plan()) == []
+    assert solver_notes(as_plan(frame_plan())) == []

@@ -7,10 +7,12 @@ import sys
 from collections.abc import Mapping
 
 import pytest
-from exec_fixtures import big_plan, fake_replan, frame_plan, sequence_plan
+from exec_fixtures import as_plan, big_plan, fake_replan, frame_plan, sequence_plan
 
-from compiler.execute import ActionError, ReplanRequest, Session, Status, WorkerSim, draw
-from compiler.plan_view import view_from_dict
+from compiler.cost.weights import reweighted
+from compiler.execution.allocation import ReplanRequest
+from compiler.execution.events import ActionError, Status, WorkerSim, draw
+from compiler.execution.session import Session
 
 EXACT = WorkerSim(delay=0.0, miss_rate=0.0)
 """A worker who gestures the instant a task's nominal duration is over."""
@@ -18,7 +20,7 @@ MANUAL = WorkerSim(enabled=False, timeout=10.0)
 
 
 def session(data: Mapping[str, object], sim: WorkerSim = EXACT, **kw: object) -> Session:
-    return Session(view_from_dict(data), sim=sim, **kw)  # type: ignore[arg-type]
+    return Session(as_plan(dict(data)), sim=sim, **kw)  # type: ignore[arg-type]
 
 
 def types(s: Session) -> list[tuple[str, str]]:
@@ -177,9 +179,9 @@ def test_acknowledging_nothing_is_refused() -> None:
 
 def test_rejection_replans_with_the_task_forbidden_to_that_worker() -> None:
     data = frame_plan(helper=True)
-    view = view_from_dict(data)
+    plan = as_plan(data)
     calls: list[ReplanRequest] = []
-    s = Session(view, sim=EXACT, replan=fake_replan(view, calls))
+    s = Session(plan, sim=EXACT, replan=fake_replan(plan, calls))
     s.advance_to(61.0)
     assert s.status("align_cj") is Status.RUNNING
     s.reject("align_cj")
@@ -198,8 +200,8 @@ def test_rejection_replans_with_the_task_forbidden_to_that_worker() -> None:
 
 
 def test_rejecting_a_running_together_task_stops_its_group() -> None:
-    view = view_from_dict(frame_plan(helper=True))
-    s = Session(view, sim=MANUAL, replan=fake_replan(view))
+    plan = as_plan(frame_plan(helper=True))
+    s = Session(plan, sim=MANUAL, replan=fake_replan(plan))
     while s.status("screw_lp") is not Status.RUNNING:
         s.advance_to(s.now + 1.0)
         for task, *_ in s.pending_acks():
@@ -211,8 +213,8 @@ def test_rejecting_a_running_together_task_stops_its_group() -> None:
 
 
 def test_no_replan_possible_keeps_the_task_waiting_for_the_worker() -> None:
-    view = view_from_dict(frame_plan())  # nobody else can align
-    s = Session(view, sim=EXACT, replan=fake_replan(view))
+    plan = as_plan(frame_plan())  # nobody else can align
+    s = Session(plan, sim=EXACT, replan=fake_replan(plan))
     s.advance_to(61.0)
     s.reject()
     failed = s.events[-1]
@@ -236,9 +238,9 @@ def test_without_a_solver_a_rejection_says_so() -> None:
 
 
 def test_simulated_rejections_replan_and_the_run_completes() -> None:
-    view = view_from_dict(frame_plan(helper=True))
-    s = Session(view, sim=WorkerSim(delay=1.0, miss_rate=0.0, reject_rate=1.0),
-                replan=fake_replan(view))
+    plan = as_plan(frame_plan(helper=True))
+    s = Session(plan, sim=WorkerSim(delay=1.0, miss_rate=0.0, reject_rate=1.0),
+                replan=fake_replan(plan))
     s.run_to_end()
     rejected = [e["task"] for e in s.events if e["type"] == "reject"]
     assert rejected and all(e["by"] == "sim" for e in s.events if e["type"] == "reject")
@@ -247,17 +249,17 @@ def test_simulated_rejections_replan_and_the_run_completes() -> None:
 
 
 def test_robots_cannot_reject() -> None:
-    view = view_from_dict(frame_plan(helper=True))
-    s = Session(view, sim=EXACT, replan=fake_replan(view))
+    plan = as_plan(frame_plan(helper=True))
+    s = Session(plan, sim=EXACT, replan=fake_replan(plan))
     with pytest.raises(ActionError, match="robot"):
         s.reject("feed_SP")
 
 
 def test_replan_with_the_real_solver() -> None:
-    from compiler.plan_view import solver_replan
+    from compiler.execution.replanning import SolverReplan
 
-    data = frame_plan(helper=True)
-    s = Session(view_from_dict(data), sim=EXACT, replan=solver_replan(data, time_limit=5.0))
+    plan = as_plan(frame_plan(helper=True))
+    s = Session(plan, sim=EXACT, replan=SolverReplan(plan, time_limit=5.0))
     s.advance_to(61.0)
     s.reject("align_cj")
     replan = next(e for e in s.events if e["type"] == "replan")
@@ -273,27 +275,28 @@ def test_replan_with_the_real_solver() -> None:
 
 def test_what_if_reweights_eq7_and_adopting_it_is_logged_whole() -> None:
     data = frame_plan(helper=True)
-    view = view_from_dict(data)
-    terms = view.tasks["hold_lp"].costs["cobot"]
-    assert terms.reweighted({"complexity": 1, "dexterity": 1, "effort": 1}) == pytest.approx(
-        terms.total, abs=0.05)
-    doubled = terms.reweighted({"complexity": 1, "dexterity": 2, "effort": 1})
+    plan = as_plan(data)
+    terms = plan.task("hold_lp").costs["cobot"]
+    betas = plan.agent("cobot").weights.model_dump()
+    assert reweighted(terms, betas, {"complexity": 1, "dexterity": 1, "effort": 1}
+                      ) == pytest.approx(terms.total, abs=0.05)
+    doubled = reweighted(terms, betas, {"complexity": 1, "dexterity": 2, "effort": 1})
     assert doubled is not None and doubled > terms.total  # type: ignore[operator]
     calls: list[ReplanRequest] = []
-    s = Session(view, sim=EXACT, replan=fake_replan(view, calls))
+    s = Session(plan, sim=EXACT, replan=fake_replan(plan, calls))
     s.advance_to(10.0)
     weights = {"operator": {"complexity": 1.0, "dexterity": 1.0, "effort": 5.0}}
     found = s.what_if(weights)
     assert found is not None and calls[0].costs is not None
-    assert calls[0].costs["align_cj"]["operator"] != view.tasks["align_cj"].costs[
+    assert calls[0].costs["align_cj"]["operator"] != plan.task("align_cj").costs[
         "operator"].total
     assert len(s.events) == 1  # nothing changed yet
     event = s.adopt(found, weights)
     assert event["type"] == "replan" and event["reason"] == "what-if"
     assert s.weights["operator"]["effort"] == 5.0
-    replayed = Session(view, sim=EXACT)
+    replayed = Session(plan, sim=EXACT)
     replayed.replay(s.events)
-    assert replayed.weights == s.weights and replayed.assignment == s.assignment
+    assert replayed.weights == s.weights and replayed.allocation == s.allocation
 
 
 # -- fatigue ----------------------------------------------------------------------------------
@@ -324,23 +327,6 @@ def test_a_worker_rests_while_waiting_to_be_acknowledged() -> None:
     assert s.fatigue("w") < done
 
 
-# -- the view -----------------------------------------------------------------------------------
-
-
-def test_stages_are_inferred_for_a_plan_without_them() -> None:
-    data = frame_plan()
-    for arc in data["hyperarcs"]:
-        del arc["stages"]
-    del data["nodes"], data["goal"]
-    view = view_from_dict(data)
-    assert view.goal == "frame"
-    s = Session(view, sim=EXACT)
-    assert s.groups["hold_lp"] == ("hold_lp", "screw_lp")
-    assert s.preds["align_lp"] == ("screw_cj", "feed_LP")
-    s.run_to_end()
-    assert s.finished
-
-
 def test_projection_follows_the_plan_and_the_clock() -> None:
     s = session(frame_plan(), MANUAL)
     p = s.projection()
@@ -362,10 +348,9 @@ def test_big_plan_runs_to_completion_quickly() -> None:
                          ids=["frame", "frame+helper", "big", "sequence"])
 def test_the_fixtures_are_valid_plans(data: dict[str, object]) -> None:
     """The hand-built plans pass the project's independent plan check, like compiled ones."""
-    from compiler.plan import Plan
     from compiler.plan.verify import verify_plan
 
-    assert [str(v) for v in verify_plan(Plan.model_validate(data))] == []
+    assert [str(v) for v in verify_plan(as_plan(data))] == []
 
 
 def test_compiler_never_imports_textual() -> None:

@@ -7,7 +7,7 @@ replaced by a nasty one (null, a bool, NaN, infinity, a negative number, 10^308,
 a string, an empty list or object, another name of the plan), a key deleted or added, a list
 item duplicated, dropped or swapped with another, or the JSON text itself cut or sprinkled with
 bytes. `read_plan` + `verify_plan` (what `rolecast verify` runs) may only raise PlanFileError;
-`read_plan_data` (what `rolecast run` runs first) only PlanDataError. Where it accepts a plan,
+`read_plan_to_run` (what `rolecast run` runs first) only PlanFileError too. Where it accepts a plan,
 the Session with a simulated worker must reach the end: a plan that verifies cannot stall.
 
 Hypothesis runs derandomized and bounded, as the front end's fuzz tests do.
@@ -27,10 +27,12 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from bench.instances import Params, generate, paper_frame, spec_for
-from compiler.execute import Session, WorkerSim
+from compiler.execution.events import WorkerSim
+from compiler.execution.session import Session
+from compiler.execution.start import read_plan_to_run
 from compiler.plan import PlanFileError, build_plan, read_plan
+from compiler.plan.model import Plan
 from compiler.plan.verify import verify_plan
-from compiler.plan_view import PlanDataError, read_plan_data, view_from_dict
 from compiler.solve import solve
 
 FUZZ = settings(
@@ -121,8 +123,8 @@ def plan_file(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return tmp_path_factory.mktemp("plans") / "mutant.plan.json"
 
 
-def _runs_to_its_end(data: dict[str, Any]) -> None:
-    session = Session(view_from_dict(data), sim=WorkerSim(miss_rate=0.3, delay=3.0), seed=1)
+def _runs_to_its_end(plan: Plan) -> None:
+    session = Session(plan, sim=WorkerSim(miss_rate=0.3, delay=3.0), seed=1)
     session.run_to_end(limit=20_000)
     assert session.finished, "a plan that verifies stalled: " + str(session.messages[-3:])
 
@@ -136,19 +138,19 @@ def test_mutated_plans_are_refused_or_run_never_crash(text: bytes, plan_file: Pa
     except PlanFileError:
         pass
     try:
-        data = read_plan_data(plan_file)
-    except PlanDataError:
+        plan = read_plan_to_run(plan_file)
+    except PlanFileError:
         return
-    _runs_to_its_end(data)
+    _runs_to_its_end(plan)
 
 
 def test_the_bases_verify_and_run() -> None:
     for base in BASES:
         assert verify_plan(read_plan_from(base)) == []
-        _runs_to_its_end(base)
+        _runs_to_its_end(read_plan_from(base))
 
 
-def read_plan_from(data: dict[str, Any]) -> Any:
+def read_plan_from(data: dict[str, Any]) -> Plan:
     from compiler.plan import plan_from_json
 
     return plan_from_json(copy.deepcopy(data), "base")

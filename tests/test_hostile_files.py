@@ -265,7 +265,7 @@ def test_a_plan_that_is_not_a_regular_file_is_refused_in_one_line(
     else:
         plan.symlink_to("/dev/" + kind.split("-")[1])
     # without a terminal `run` refuses to open its dashboard: --headless reads the plan the
-    # same way (compiler.plan_view.read_plan_data) and runs it without one
+    # same way (compiler.execution.start.read_plan_to_run) and runs it without one
     args = [command, str(plan)] + (["--headless", "--log", str(tmp_path / "x.log")]
                                    if command == "run" else [])
     result = rolecast(*args, cwd=tmp_path, cache=tmp_path / "c")

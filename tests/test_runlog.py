@@ -7,13 +7,12 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from exec_fixtures import fake_replan, frame_plan
+from exec_fixtures import as_plan, fake_replan, frame_plan
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from compiler.execute import WorkerSim
-from compiler.plan_view import view_from_dict
-from compiler.runlog import (
+from compiler.execution.events import WorkerSim
+from compiler.execution.runlog import (
     LogExists,
     LogMismatch,
     RunLogError,
@@ -26,13 +25,14 @@ from compiler.runlog import (
 SIM = WorkerSim(delay=2.0, miss_rate=0.3, reject_rate=0.3, timeout=6.0)
 """A worker who is late, misses gestures and declines tasks: every kind of event happens."""
 DATA = frame_plan(helper=True)
-REPLAN = fake_replan(view_from_dict(DATA))
+PLAN = as_plan(DATA)
+REPLAN = fake_replan(PLAN)
 
 
 def run(log: Path, resume: bool = False, data: dict[str, Any] = DATA, sim: WorkerSim = SIM,
         seed: int | None = 9) -> list[str]:
-    start = open_run(data, plan_path="frame.plan.json", log_path=log, resume=resume, sim=sim,
-                     seed=seed, replan=REPLAN)
+    start = open_run(as_plan(data), plan_path="frame.plan.json", log_path=log, resume=resume,
+                     sim=sim, seed=seed, replan=REPLAN)
     start.session.run_to_end()
     start.log.close()
     return start.notes
@@ -49,7 +49,7 @@ def reference(tmp_path_factory: pytest.TempPathFactory) -> bytes:
 def test_the_reference_run_has_every_kind_of_event(reference: bytes) -> None:
     lines = reference.decode().splitlines()
     header = json.loads(lines[0])
-    assert header["format"] == "rolecast-run-log" and header["plan_sha256"] == plan_hash(DATA)
+    assert header["format"] == "rolecast-run-log" and header["plan_sha256"] == plan_hash(PLAN)
     kinds = {json.loads(line)["type"] for line in lines[1:]}
     assert {"start", "await", "ack", "warn", "reject", "replan", "end"} <= kinds
 
@@ -168,7 +168,7 @@ def test_resume_uses_the_logs_seed_and_simulation(reference: bytes, tmp_path: Pa
 
 def test_every_event_is_on_disk_before_it_is_applied(tmp_path: Path) -> None:
     path = tmp_path / "live.plan.log"
-    start = open_run(DATA, plan_path="p", log_path=path, resume=False, sim=SIM, seed=1,
+    start = open_run(PLAN, plan_path="p", log_path=path, resume=False, sim=SIM, seed=1,
                      replan=REPLAN)
     seen: list[int] = []
 
@@ -187,21 +187,21 @@ def test_every_event_is_on_disk_before_it_is_applied(tmp_path: Path) -> None:
 
 def test_a_second_writer_is_refused_while_a_run_holds_the_log(tmp_path: Path) -> None:
     """Before: a second `rolecast run --resume` on a live log interleaved torn records."""
-    from compiler.runlog import LogInUse
+    from compiler.execution.runlog import LogInUse
 
     path = tmp_path / "live.plan.log"
-    first = open_run(DATA, plan_path="p", log_path=path, resume=False, sim=SIM, seed=1,
+    first = open_run(PLAN, plan_path="p", log_path=path, resume=False, sim=SIM, seed=1,
                      replan=REPLAN)
     for _ in range(5):
         first.session.step()
     held = path.read_bytes()
     with pytest.raises(LogInUse, match="in use by another run"):
-        open_run(DATA, plan_path="p", log_path=path, resume=True, sim=SIM, seed=1,
+        open_run(PLAN, plan_path="p", log_path=path, resume=True, sim=SIM, seed=1,
                  replan=REPLAN)
     assert path.read_bytes() == held
     first.session.step()
     first.log.close()
-    second = open_run(DATA, plan_path="p", log_path=path, resume=True, sim=SIM, seed=1,
+    second = open_run(PLAN, plan_path="p", log_path=path, resume=True, sim=SIM, seed=1,
                       replan=REPLAN)  # the lock went with the first run
     second.log.close()
 
@@ -231,7 +231,7 @@ def test_the_command_refuses_a_second_run_on_a_locked_log_in_one_line(
 
 def _manual_run(log: Path, acks: int | None = None) -> None:
     """A --manual run: every gesture a person's acknowledgement, `acks` of them (all: None)."""
-    start = open_run(DATA, plan_path="p", log_path=log, resume=log.exists(),
+    start = open_run(PLAN, plan_path="p", log_path=log, resume=log.exists(),
                      sim=WorkerSim(enabled=False), seed=3, replan=REPLAN)
     done = 0
     for _ in range(200):
@@ -260,7 +260,7 @@ def test_a_damaged_line_between_events_is_skipped_and_the_later_acks_are_kept(
     contents = read_log(cut)
     assert contents.skipped == ["line 4 is not valid JSON"]
     assert len(contents.events) == len(kept) - 1, "every event after the bad line is kept"
-    start = open_run(DATA, plan_path="p", log_path=cut, resume=True,
+    start = open_run(PLAN, plan_path="p", log_path=cut, resume=True,
                      sim=WorkerSim(enabled=False), seed=3, replan=REPLAN)
     assert any("warning: line 4 is not valid JSON; skipped it" in n for n in start.notes)
     assert [e for e in start.session.events if e["type"] == "ack"] == [
@@ -306,7 +306,7 @@ def test_a_tampered_log_is_resumed_or_refused_never_a_crash(
                 edited[index] = json.dumps(changed).encode() + b"\n"
                 path.write_bytes(b"".join(edited))
                 try:
-                    start = open_run(DATA, plan_path="frame.plan.json", log_path=path,
+                    start = open_run(PLAN, plan_path="frame.plan.json", log_path=path,
                                      resume=True, sim=SIM, seed=9, replan=REPLAN)
                 except RunLogError:
                     continue

@@ -6,13 +6,12 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from exec_fixtures import fake_replan, frame_plan
+from exec_fixtures import as_plan, fake_replan, frame_plan
 from textual.message import Message
 from textual.widgets import Input, TabbedContent
 
-from compiler.execute import Status, WorkerSim
-from compiler.plan_view import view_from_dict
-from compiler.runlog import RunStart, open_run
+from compiler.execution.events import Status, WorkerSim
+from compiler.execution.runlog import RunStart, open_run
 from tui.app import RolecastApp, RunScreen, make_app
 from tui.render import DONE, PENDING, RUNNING, task_label
 from tui.screens import CompileScreen, WhatIfScreen
@@ -33,9 +32,9 @@ SIM = WorkerSim(delay=1.0, miss_rate=0.0)
 
 
 def start(tmp_path: Path, sim: WorkerSim = MANUAL, helper: bool = True) -> RunStart:
-    data = frame_plan(helper=helper)
-    return open_run(data, plan_path="frame.plan.json", log_path=tmp_path / "frame.plan.log",
-                    resume=False, sim=sim, seed=1, replan=fake_replan(view_from_dict(data)))
+    plan = as_plan(frame_plan(helper=helper))
+    return open_run(plan, plan_path="frame.plan.json", log_path=tmp_path / "frame.plan.log",
+                    resume=False, sim=sim, seed=1, replan=fake_replan(plan))
 
 
 def app_for(tmp_path: Path, sim: WorkerSim = MANUAL, **kw: Any) -> RolecastApp:
@@ -286,9 +285,9 @@ async def test_quit_mid_task_keeps_the_clock_and_resume_continues_there(tmp_path
     events = _log_events(tmp_path / "frame.plan.log")
     assert events[-1]["type"] == "stop" and events[-1]["t"] == pytest.approx(now)
 
-    data = frame_plan(helper=True)
-    again = open_run(data, plan_path="frame.plan.json", log_path=tmp_path / "frame.plan.log",
-                     resume=True, sim=SIM, seed=1, replan=fake_replan(view_from_dict(data)))
+    plan = as_plan(frame_plan(helper=True))
+    again = open_run(plan, plan_path="frame.plan.json", log_path=tmp_path / "frame.plan.log",
+                     resume=True, sim=SIM, seed=1, replan=fake_replan(plan))
     resumed = again.session
     assert resumed.clock == pytest.approx(now) and resumed.now == pytest.approx(now)
     assert resumed.status("feed_SP") is Status.RUNNING
@@ -296,8 +295,8 @@ async def test_quit_mid_task_keeps_the_clock_and_resume_continues_there(tmp_path
     resumed.run_to_end()
     again.log.close()
 
-    whole = open_run(data, plan_path="frame.plan.json", log_path=tmp_path / "whole.log",
-                     resume=False, sim=SIM, seed=1, replan=fake_replan(view_from_dict(data)))
+    whole = open_run(plan, plan_path="frame.plan.json", log_path=tmp_path / "whole.log",
+                     resume=False, sim=SIM, seed=1, replan=fake_replan(plan))
     whole.session.run_to_end()
     whole.log.close()
 
@@ -381,7 +380,7 @@ async def test_a_failed_compile_exits_with_its_message(tmp_path: Path) -> None:
 
 def test_status_is_never_colour_alone(tmp_path: Path) -> None:
     session = start(tmp_path).session
-    labels = {task_label(session, t).plain[0] for t in session.assignment.tasks}
+    labels = {task_label(session, t).plain[0] for t in session.allocation.tasks}
     assert labels == {PENDING}
     session.step()
     assert task_label(session, "feed_SP").plain.startswith(RUNNING)
@@ -407,7 +406,7 @@ def test_snapshot_reachability(tmp_path: Path, snap_compare: Any) -> None:
 def test_run_command_refusals(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     from exec_fixtures import write
 
-    from tui.app import run_command
+    from tui.run import run_command
 
     assert run_command(str(tmp_path / "missing.plan.json")) == 2
     assert "no such file" in capsys.readouterr().err
@@ -432,7 +431,7 @@ def test_run_command_will_not_resume_a_changed_spec(tmp_path: Path,
 
     from exec_fixtures import write
 
-    from tui.app import run_command
+    from tui.run import run_command
 
     root = Path(__file__).resolve().parent.parent
     spec = tmp_path / "aluminium_frame.asm"

@@ -9,10 +9,8 @@ worker while the dashboard shows "solving" and stays responsive.
 from __future__ import annotations
 
 import gc
-import sys
 import time
-from collections.abc import Callable, Sequence
-from pathlib import Path
+from collections.abc import Callable
 from typing import Any
 
 from textual import work
@@ -22,16 +20,11 @@ from textual.containers import Horizontal, Vertical, VerticalScroll
 from textual.screen import Screen
 from textual.widgets import Footer, TabbedContent, TabPane
 
-from compiler.execute import ActionError, Event, Session, Status, WorkerSim
-from compiler.plan_view import PlanDataError, SolverReplan, read_plan_data, solver_notes
-from compiler.runlog import (
-    LogExists,
-    RunLogError,
-    RunStart,
-    default_log_path,
-    log_in_the_way,
-    open_run,
-)
+from compiler.base.progress import Progress
+from compiler.execution.events import ActionError, Event, Status
+from compiler.execution.replanning import SolverReplan
+from compiler.execution.runlog import RunStart
+from compiler.execution.session import Session
 from tui.screens import CompileScreen, WhatIfScreen
 from tui.widgets import (
     AgentsPanel,
@@ -45,7 +38,6 @@ from tui.widgets import (
 )
 
 SPEEDS = (0.25, 0.5, 1.0, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0, 200.0, 500.0)
-Progress = Callable[[str, int, int], None]
 Job = Callable[[Progress], RunStart]
 """Compile a spec and open its run (in a thread worker); raises a user-facing error."""
 
@@ -73,9 +65,10 @@ class RunScreen(Screen[None]):
     VERTICAL_BREAKPOINTS = [(0, "-short"), (30, "-tall")]
     """Below 30 rows (down to 24) the gestures panel gives its rows to the events."""
 
-    def __init__(self, session: Session) -> None:
+    def __init__(self, session: Session, notes: list[str] | None = None) -> None:
         super().__init__()
         self.session = session
+        self.notes = notes if notes is not None else []
 
     def compose(self) -> ComposeResult:
         s = self.session
@@ -97,7 +90,7 @@ class RunScreen(Screen[None]):
                                 with Vertical(id="pending-box", classes="box"):
                                     yield PendingPanel(s, id="pending")
                                 with Vertical(id="log-box", classes="box"):
-                                    yield EventLog(s, id="log")
+                                    yield EventLog(s, self.notes, id="log")
             with TabPane("Reachability", id="reach"):
                 with VerticalScroll(classes="box"):
                     yield ReachChart(s, id="reach-chart")
@@ -177,7 +170,7 @@ class RolecastApp(App[None]):
         self.notes = list(start.notes)
         if isinstance(self.screen, CompileScreen):
             self.pop_screen()
-        self.dashboard = RunScreen(start.session)
+        self.dashboard = RunScreen(start.session, self.notes)
         self.push_screen(self.dashboard)
         self.call_after_refresh(self._after_start)
 
@@ -186,7 +179,7 @@ class RolecastApp(App[None]):
         assert self.dashboard is not None
         for note in self.notes:
             self.notify(note, timeout=6)
-        order = sorted(session.assignment.tasks, key=lambda t: session.assignment.tasks[t][1])
+        order = sorted(session.allocation.tasks, key=lambda t: session.allocation.tasks[t][1])
         self._live = True
         if order:
             self.dashboard.query_one(GraphTree).select_task(order[0])
@@ -251,7 +244,7 @@ class RolecastApp(App[None]):
         if replanned:
             tree.show_tasks(None)
         elif touched:
-            tree.show_tasks(touched & set(self.session.view.tasks))
+            tree.show_tasks(touched & set(self.session.plan.task_order))
         timeline = screen.query_one(Timeline)
         timeline.selected = self.selected
         for widget in (timeline, screen.query_one(AgentsPanel), screen.query_one(PendingPanel)):
@@ -337,7 +330,7 @@ class RolecastApp(App[None]):
         wants = task is not None and (session.is_blocked(task) or (
             session.status(task) is Status.AWAITING and session.gesture_by.get(task)) or (
             session.status(task) is Status.RUNNING and session.agent_of(task) is not None
-            and session.view.agents[session.agent_of(task) or ""].is_human))
+            and session.plan.agent(session.agent_of(task) or "").is_human))
         before = len(session.events)
         try:
             session.acknowledge(task if wants else None)
@@ -351,7 +344,7 @@ class RolecastApp(App[None]):
             return
         task = self.selected
         mine = task is not None and session.status(task) not in (None, Status.DONE) and (
-            session.view.agents[session.agent_of(task) or ""].is_human
+            session.plan.agent(session.agent_of(task) or "").is_human
             if session.agent_of(task) else False)
         self._mutate(lambda: session.reject(task if mine else None), "replanning")
 
@@ -386,9 +379,9 @@ class RolecastApp(App[None]):
         session = self._idle_session()
         if session is None:
             return
-        order = sorted(session.view.tasks, key=lambda t: (
-            session.assignment.tasks[t][1] if t in session.assignment.tasks else float("inf"),
-            session.view.tasks[t].index))
+        order = sorted(session.plan.task_order, key=lambda t: (
+            session.allocation.tasks[t][1] if t in session.allocation.tasks else float("inf"),
+            session.plan.task_order[t]))
         at = order.index(self.selected) if self.selected in order else -1
         task = order[(at + direction) % len(order)]
         self.dashboard.query_one(GraphTree).select_task(task)  # type: ignore[union-attr]
@@ -437,138 +430,3 @@ def make_app(*, start: RunStart | None = None, job: Job | None = None, target: s
     """The one way to build the dashboard, for `rolecast run` and for the tests alike."""
     return RolecastApp(start=start, job=job, target=target, speed=speed, paused=paused,
                        tick=tick)
-
-
-# -- rolecast run ---------------------------------------------------------------------------------
-
-
-def _compile_job(spec: Path, plan_path: Path, log_path: Path, resume: bool, sim: WorkerSim,
-                 seed: int | None, include: tuple[str, ...] = ()) -> Job:
-    def job(progress: Progress) -> RunStart:
-        import json
-
-        from compiler import pipeline
-        from compiler.base.atomic import WriteError
-        from compiler.base.diagnostics import SpecError, render_all
-        from compiler.plan.read import write_plan
-
-        try:
-            _, _, plan = pipeline.compile_spec(spec, progress=progress, include=include)
-        except SpecError as error:
-            raise RunLogError(render_all(error)) from None
-        try:
-            write_plan(plan, plan_path)
-        except WriteError as error:
-            raise RunLogError(str(error)) from None
-        data = json.loads(plan.to_json())
-        start = open_run(data, plan_path=str(plan_path), log_path=log_path, resume=resume,
-                         sim=sim, seed=seed, replan=SolverReplan(data))
-        start.notes.extend(solver_notes(data))
-        return start
-
-    return job
-
-
-def _spec_unchanged(spec: Path, data: dict[str, Any], include: tuple[str, ...] = ()) -> bool:
-    from compiler.andor.load import load_spec
-
-    return load_spec(spec, include).sha256 == data.get("spec", {}).get("sha256")
-
-
-def run_command(target: str, *, speed: float = 1.0, manual: bool = False, log: str | None = None,
-                resume: bool = False, seed: int | None = None,
-                include: Sequence[str] = ()) -> int:
-    """`rolecast run SPEC_OR_PLAN`: 0 when the dashboard is quit, 1 for a spec, plan or log
-    problem, 2 for a file that is not there. Errors are printed to stderr as `rolecast: error:`
-    lines (a spec's as `FILE:L:C: error:`), never as a traceback."""
-    path = Path(target)
-    if path.is_dir():
-        print(f"rolecast: error: {target} is a directory, not a spec or plan file",
-              file=sys.stderr)
-        return 2
-    if not path.is_file():
-        print(f"rolecast: error: no such file: {target}", file=sys.stderr)
-        return 2
-    is_spec = path.suffix == ".asm"
-    plan_path = path.with_name(path.name.removesuffix(".asm") + ".plan.json") if is_spec else path
-    log_path = Path(log) if log else default_log_path(plan_path)
-    sim = WorkerSim(enabled=not manual)
-    try:
-        if log_path.is_dir():
-            raise RunLogError(f"cannot write {log_path}: it is a directory")
-        if not resume and log_in_the_way(log_path):
-            raise LogExists(f"{log_path} exists: pass --resume to continue that run, "
-                            "or remove the file to start again")
-        if is_spec:
-            _check_spec(path, target, tuple(include))
-        if is_spec and not (resume and plan_path.is_file()):
-            app = make_app(job=_compile_job(path, plan_path, log_path, resume, sim, seed,
-                                               tuple(include)),
-                           target=target, speed=speed)
-        else:
-            data = read_plan_data(plan_path)
-            if is_spec and not _spec_unchanged(path, data, tuple(include)):
-                raise RunLogError(f"{path} changed since {plan_path} was compiled for this "
-                                  f"run; the run cannot resume (remove {log_path} to start "
-                                  "again)")
-            start = open_run(data, plan_path=str(plan_path), log_path=log_path, resume=resume,
-                             sim=sim, seed=seed, replan=SolverReplan(data))
-            start.notes.extend(solver_notes(data))
-            app = make_app(start=start, speed=speed, target=target)
-    except (PlanDataError, RunLogError) as error:
-        print(f"rolecast: error: {error}", file=sys.stderr)
-        return 1
-    except _SpecProblem as problem:
-        print(problem, file=sys.stderr)
-        return 1
-    _quit_on_signals(app)
-    try:
-        app.run()
-    finally:
-        app.stop_session()  # an exit by a signal: the clock is logged all the same
-        if app.start is not None:
-            app.start.log.close()
-    for note in app.notes:
-        print(f"rolecast run: {note}", file=sys.stderr)
-    session = app.session
-    if session is not None:
-        done, total = session.done_count()
-        state = "done" if session.finished else "stopped (continue with --resume)"
-        print(f"rolecast run: {done}/{total} tasks, t = {session.clock:.1f} s, {state}; "
-              f"log {log_path}")
-    return app.return_code or 0
-
-
-class _SpecProblem(Exception):
-    """A spec that cannot run, with its message already in the CLI's words."""
-
-
-def _check_spec(path: Path, target: str, include: tuple[str, ...] = ()) -> None:
-    """Before the dashboard starts: the spec parses and has an assembly of its own."""
-    from compiler.andor.load import load_spec
-    from compiler.base.diagnostics import SpecError, render_all
-
-    try:
-        spec = load_spec(path, include)
-    except SpecError as error:
-        raise _SpecProblem(render_all(error)) from None
-    from compiler.base.diagnostics import NotAnAssembly
-    from compiler.language.spec import require_assembly
-
-    try:
-        require_assembly(spec, target)
-    except NotAnAssembly as error:
-        raise _SpecProblem(str(error)) from None
-
-
-def _quit_on_signals(app: RolecastApp) -> None:
-    """SIGTERM and SIGHUP (a closed terminal) quit the dashboard as `q` does, clock logged."""
-    import signal
-
-    def quit_app(signum: int, frame: object) -> None:
-        app.call_later(app.exit)
-
-    for name in ("SIGTERM", "SIGHUP"):
-        number = getattr(signal, name, None)
-        if number is not None:
-            signal.signal(number, quit_app)

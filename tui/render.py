@@ -12,8 +12,12 @@ from collections.abc import Sequence
 
 from rich.text import Text
 
-from compiler.execute import Session, Status
-from compiler.plan_view import CostTerms
+from compiler.base.choices import COST_TERMS
+from compiler.cost.table import AgentTaskCost
+from compiler.cost.weights import raw_terms
+from compiler.execution.events import Status
+from compiler.execution.session import Session
+from compiler.report.figures import reachability_figure
 
 DONE, RUNNING, AWAITING, PENDING, WARNING, BLOCKED = "✓", "▶", "…", "·", "⚠", "⏸"
 CHOSEN, NOT_CHOSEN = "●", "○"
@@ -57,7 +61,7 @@ def seconds(value: float) -> str:
 
 def timeline(session: Session, width: int, selected: str | None = None) -> Text:
     """One bar per agent from 0 to the projected end, with the clock marked `│`."""
-    names = list(session.view.agents)
+    names = [a.name for a in session.plan.agents]
     pad = max(len(n) for n in names) + 1
     width = max(width - pad, 10)
     projection = session.projection()
@@ -117,9 +121,8 @@ def sparkline(values: Sequence[float], top: float | None = None) -> str:
 
 def agent_lines(session: Session, agent: str, width: int) -> Text:
     """Current and next task, fatigue gauge and curve of one agent (two lines)."""
-    info = session.view.agents[agent]
     current, upcoming = session.current(agent), session.upcoming(agent)
-    kind = "worker" if info.is_human else "robot"
+    kind = "worker" if session.plan.agent(agent).is_human else "robot"
     line = Text(f"{agent} ", style="bold")
     line.append(f"({kind}) ", style="dim")
     if current is not None:
@@ -154,7 +157,7 @@ def pending_lines(session: Session, rows: int = 3) -> Text:
         if warnings:
             line += f", {warnings} warning{'s' if warnings > 1 else ''}"
         lines.append(line)
-    for task in (t for t in session.assignment.tasks if session.is_blocked(t)):
+    for task in (t for t in session.allocation.tasks if session.is_blocked(t)):
         lines.append(f"{BLOCKED} {session.agent_of(task)}: {task} declined, no replan: "
                      "a accepts")
     if not lines:
@@ -171,7 +174,7 @@ def _term(value: float | None) -> str:
 
 def cost_table(session: Session, task: str) -> Text:
     """The selected task's c(w, task) for every agent (eq. 7) and why its agent won."""
-    info = session.view.tasks[task]
+    info = session.plan.task(task)
     agent = session.agent_of(task)
     status = session.status(task)
     text = Text(f"{symbol(session, task)} {task}", style="bold")
@@ -192,7 +195,7 @@ def cost_table(session: Session, task: str) -> Text:
     text.append(f"{'agent':<{pad}}{'T':>6}{'D':>6}{'V':>6}{'total':>6}\n", style="underline")
     for name, terms in info.costs.items():
         mark = " ◀" if name == agent else ""
-        row = _row(terms, session.weights[name], totals[name])
+        row = _row(terms, session.betas[name], session.weights[name], totals[name])
         text.append(f"{name:<{pad}.{pad}}{row}{mark}\n")
         if totals[name] is None:
             text.append(f"  {INFINITY}: {terms.reason or 'infinite with these weights'}\n",
@@ -201,8 +204,9 @@ def cost_table(session: Session, task: str) -> Text:
     return text
 
 
-def _row(terms: CostTerms, weights: dict[str, float], total: float | None) -> str:
-    t_raw, d_raw, v_raw = terms.raw()
+def _row(terms: AgentTaskCost, betas: dict[str, float], weights: dict[str, float],
+         total: float | None) -> str:
+    t_raw, d_raw, v_raw = raw_terms(terms, betas)
     cells = [_weighted(weights["complexity"], t_raw), _weighted(weights["dexterity"], d_raw),
              _weighted(weights["effort"], v_raw)]
     return "".join(f" {_term(c)}" for c in cells) + f" {_term(total)}"
@@ -225,11 +229,11 @@ def why(session: Session, task: str) -> str:
     if not others:
         return f"only {agent} can do it"
     runner_total, runner = others[0]
-    info = session.view.tasks[task]
+    costs = session.plan.task(task).costs
     a_terms = [_weighted(session.weights[agent][k], r) for k, r in zip(
-        ("complexity", "dexterity", "effort"), info.costs[agent].raw(), strict=True)]
+        COST_TERMS, raw_terms(costs[agent], session.betas[agent]), strict=True)]
     b_terms = [_weighted(session.weights[runner][k], r) for k, r in zip(
-        ("complexity", "dexterity", "effort"), info.costs[runner].raw(), strict=True)]
+        COST_TERMS, raw_terms(costs[runner], session.betas[runner]), strict=True)]
     deltas = "  ".join(
         f"Δ{name} {b - a:+.3f}" if a is not None and b is not None else f"Δ{name} {INFINITY}"
         for name, a, b in zip("TDV", a_terms, b_terms, strict=True)
@@ -245,30 +249,9 @@ def why(session: Session, task: str) -> str:
 
 def reach_chart(session: Session, width: int) -> Text:
     """D (eq. 2) per pose and agent as horizontal bars, like the paper's Fig. 4."""
-    best: dict[str, dict[str, float]] = {}
-    for info in session.view.tasks.values():
-        for agent, terms in info.costs.items():
-            for step in terms.steps:
-                if step.pose is not None and step.D is not None:
-                    row = best.setdefault(step.pose, {})
-                    row[agent] = max(row.get(agent, 0.0), step.D)
-    text = Text("reachability index D = R / N per pose (eq. 2)\n", style="bold")
-    if not best:
-        return text.append("the plan records no reachability", style="dim")
-    agents = list(session.view.agents)
-    pad = max(len(a) for a in agents) + 2
-    bar_width = max(width - pad - 20, 10)
-    for pose, row in best.items():
-        text.append(f"{pose}\n", style="underline")
-        for agent in agents:
-            if agent not in row:
-                continue
-            d = row[agent]
-            full = int(round(d * bar_width))
-            bar = "█" * full + "·" * (bar_width - full)
-            note = "  unreachable" if d <= 0 else ""
-            text.append(f"  {agent:<{pad}}{bar} {d:4.2f}{note}\n")
-    return text
+    plan = session.plan
+    return reachability_figure((t.costs for t in plan.tasks), [a.name for a in plan.agents],
+                               width)
 
 
 def event_line(event: dict[str, object]) -> str:

@@ -18,10 +18,12 @@ from textual.containers import Grid, Horizontal, Vertical
 from textual.screen import ModalScreen, Screen
 from textual.widgets import Button, Footer, Input, Label, ProgressBar, Static
 
-from compiler.execute import Session
-from compiler.plan_view import Assignment
+from compiler.base.choices import COST_TERMS
+from compiler.execution.allocation import Allocation
+from compiler.execution.session import Session
+from compiler.execution.team import reweighted_costs
 
-TERMS = ("complexity", "dexterity", "effort")
+TERMS: tuple[str, ...] = COST_TERMS
 
 
 class CompileScreen(Screen[None]):
@@ -75,11 +77,11 @@ class WhatIfScreen(ModalScreen[bool]):
     ]
 
     def __init__(self, session: Session, solve: Callable[[dict[str, dict[str, float]]],
-                                                           Assignment | None]) -> None:
+                                                           Allocation | None]) -> None:
         super().__init__()
         self.session = session
         self.solve = solve
-        self.answer: Assignment | None = None
+        self.answer: Allocation | None = None
         self.weights: dict[str, dict[str, float]] = {}
 
     def compose(self) -> ComposeResult:
@@ -146,7 +148,7 @@ class WhatIfScreen(ModalScreen[bool]):
             return
         self.app.call_from_thread(self._show, weights, answer)
 
-    def _show(self, weights: dict[str, dict[str, float]], answer: Assignment | None) -> None:
+    def _show(self, weights: dict[str, dict[str, float]], answer: Allocation | None) -> None:
         if answer is None:
             self._say("⚠ no plan for the rest of the run with these weights")
             return
@@ -165,18 +167,18 @@ class WhatIfScreen(ModalScreen[bool]):
         self.dismiss(False)
 
 
-def describe(session: Session, weights: dict[str, dict[str, float]], answer: Assignment) -> Text:
+def describe(session: Session, weights: dict[str, dict[str, float]], answer: Allocation) -> Text:
     """The answer beside the plan in force, both costed with the new weights."""
     merged = {**session.weights, **weights}
-    costs = session.view.reweighted_costs(merged)
-    now_cost = _cost(costs, session.assignment.tasks)
+    costs = reweighted_costs(session.plan, merged)
+    now_cost = _cost(costs, session.allocation.tasks)
     text = Text()
     text.append(f"re-solved: cost {_fmt(answer.cost)}, makespan {_fmt(answer.makespan)} s\n")
     text.append(f"the plan in force, with these weights: cost {_fmt(now_cost)}, makespan "
-                f"{_fmt(session.assignment.makespan)} s\n")
+                f"{_fmt(session.allocation.makespan)} s\n")
     moved = [f"{t} {session.agent_of(t) or '—'} → {a}" for t, (a, _, _) in answer.tasks.items()
              if session.agent_of(t) != a]
-    dropped = [t for t in session.assignment.tasks if t not in answer.tasks]
+    dropped = [t for t in session.allocation.tasks if t not in answer.tasks]
     if moved:
         text.append("moves: " + ", ".join(moved) + "\n")
     if dropped:

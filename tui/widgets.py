@@ -13,7 +13,8 @@ from textual.widget import Widget
 from textual.widgets import Tree
 from textual.widgets.tree import TreeNode
 
-from compiler.execute import Event, Session
+from compiler.execution.events import Event
+from compiler.execution.session import Session
 from tui import render
 
 
@@ -33,7 +34,8 @@ class GraphTree(Tree[str]):
             super().__init__()
 
     def __init__(self, session: Session, **kwargs: object) -> None:
-        super().__init__(session.view.goal, data=f"node:{session.view.goal}", **kwargs)  # type: ignore[arg-type]
+        goal = session.plan.goal
+        super().__init__(goal, data=f"node:{goal}", **kwargs)  # type: ignore[arg-type]
         self.session = session
         self.show_root = True
         self.guide_depth = 2
@@ -42,22 +44,22 @@ class GraphTree(Tree[str]):
         self._populate()
 
     def _populate(self) -> None:
-        view = self.session.view
+        plan = self.session.plan
         self.root.expand()
 
         def add_arc(parent: TreeNode[str], arc: str, makes: str | None) -> None:
-            info = view.hyperarcs[arc]
-            chosen = arc in self.session.assignment.chosen
+            info = plan.hyperarc(arc)
+            chosen = arc in self.session.allocation.chosen
             branch = parent.add(self._arc_label(arc, makes), data=f"arc:{arc}", expand=chosen)
             self._arc_nodes.setdefault(arc, []).append(branch)
             for task in info.tasks:
                 leaf = branch.add_leaf(render.task_label(self.session, task), data=f"task:{task}")
                 self._task_nodes.setdefault(task, []).append(leaf)
-            for child in info.children:
+            for child in info.from_:
                 add_node(branch, child, expand=chosen)
 
         def add_node(parent: TreeNode[str], node: str, expand: bool) -> None:
-            arcs = view.nodes.get(node, ())
+            arcs = plan.alternatives(node)
             if not arcs:
                 parent.add_leaf(Text(f"{node} (in place)", style="dim"), data=f"node:{node}")
             elif len(arcs) == 1:  # no choice here: one line for the node and its hyperarc
@@ -68,12 +70,12 @@ class GraphTree(Tree[str]):
                 for arc in arcs:
                     add_arc(branch, arc, None)
 
-        goal_arcs = view.nodes.get(view.goal, ())
+        goal_arcs = plan.alternatives(plan.goal)
         for arc in goal_arcs:
             add_arc(self.root, arc, None)
 
     def _arc_label(self, arc: str, makes: str | None = None) -> Text:
-        chosen = arc in self.session.assignment.chosen
+        chosen = arc in self.session.allocation.chosen
         mark = render.CHOSEN if chosen else render.NOT_CHOSEN
         text = Text(f"{mark} {arc}", style="bold" if chosen else "dim")
         if makes is not None and not arc.endswith(makes):
@@ -89,11 +91,11 @@ class GraphTree(Tree[str]):
                 node.set_label(render.task_label(self.session, task))
         if tasks is None:
             for arc, nodes in self._arc_nodes.items():
-                makes = self.session.view.hyperarcs[arc].makes
+                makes = self.session.plan.hyperarc(arc).makes
                 for node in nodes:
-                    single = len(self.session.view.nodes.get(makes, ())) == 1
+                    single = len(self.session.plan.alternatives(makes)) == 1
                     node.set_label(self._arc_label(arc, makes if single else None))
-                    if arc in self.session.assignment.chosen:
+                    if arc in self.session.allocation.chosen:
                         node.expand()
 
     def select_task(self, task: str) -> None:
@@ -178,7 +180,7 @@ class AgentsPanel(_SessionStatic):
     def draw(self) -> Text:
         width = self.content_region.width or 70
         text = Text()
-        for k, agent in enumerate(self.session.view.agents):
+        for k, agent in enumerate(a.name for a in self.session.plan.agents):
             if k:
                 text.append("\n")
             text.append(render.agent_lines(self.session, agent, width))
@@ -225,7 +227,7 @@ class StatusLine(_SessionStatic):
     def draw(self) -> Text:
         session = self.session
         done, total = session.done_count()
-        text = Text(f"{session.view.name}  ", style="bold")
+        text = Text(f"{session.name}  ", style="bold")
         text.append(f"t = {session.now:7.1f} s  ")
         if session.finished:
             text.append(f"{render.DONE} assembly done at {session.clock:.1f} s — q quits",
@@ -262,15 +264,18 @@ class EventLog(_SessionStatic):
     EventLog { height: 1fr; }
     """
 
-    @property
-    def lines(self) -> list[str]:
-        return [render.event_line(e) for e in self.session.events]
+    def __init__(self, session: Session, notes: list[str] | None = None,
+                 **kwargs: object) -> None:
+        super().__init__(session, **kwargs)
+        self.notes = notes if notes is not None else []
+        """What the run's start had to say (a resume, the plan not proven optimal), shown in
+        the lines the events do not fill yet."""
 
     def draw(self) -> Text:
         rows = max(self.content_region.height, 1)
         events = self.session.events[-rows:]
         text = Text("\n".join(render.event_line(e) for e in events))
-        notes = getattr(self.app, "notes", [])
+        notes = self.notes
         if len(events) < rows and notes:
             text = Text("\n".join([f"note: {n}" for n in notes][: rows - len(events)]) + (
                 "\n" if events else ""), style="dim") + text

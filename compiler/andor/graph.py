@@ -12,7 +12,7 @@ children that share parts, a goal that misses parts, cycles.
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
 
 from compiler.base.diagnostics import Collector, Span, did_you_mean
@@ -103,6 +103,26 @@ class AndOrGraph:
                     for before in self.hyperarcs[alternative].last_tasks:
                         for after in parent.first_tasks:
                             yield before, after, alternative
+
+    def predecessors(self, chosen: Iterable[str]) -> dict[str, tuple[str, ...]]:
+        """The tasks that must end before each task of the chosen hyperarcs starts: the stage
+        before it in its hyperarc, or for a first stage the last stage of the alternative chosen
+        for each child. The one statement of precedence the schedulers and a run share."""
+        chosen = list(chosen)
+        maker = {self.hyperarcs[h].makes: h for h in chosen}
+        preds: dict[str, tuple[str, ...]] = {}
+        for name in chosen:
+            arc = self.hyperarcs[name]
+            before: list[str] = []
+            for child in arc.children:
+                if child in maker:
+                    before.extend(self.hyperarcs[maker[child]].last_tasks)
+            for stage in arc.stages:
+                tasks = [t for group in stage for t in group]
+                for task in tasks:
+                    preds[task] = tuple(before)
+                before = tasks
+        return preds
 
     def topological_nodes(self) -> list[str]:
         """Nodes with every child before its parents (leaves first)."""

@@ -9,11 +9,12 @@ a plan with one.
 from __future__ import annotations
 
 import os
-from collections.abc import Callable, Iterable
+from collections.abc import Iterable
 from dataclasses import dataclass
 
 from compiler.andor.graph import AndOrGraph
 from compiler.andor.load import load
+from compiler.base.progress import Progress
 from compiler.bodies.agents import LoadedAgent, load_agent_models
 from compiler.cost.agent_bodies import AgentBodies
 from compiler.cost.builder import CostBuilder, build_costs
@@ -22,9 +23,6 @@ from compiler.language.spec import Spec
 from compiler.reach.cache import ReachCache
 from compiler.reach.pool import reachability
 from compiler.reach.problem import ReachResult, reach_problems
-
-Progress = Callable[[str, int, int], None]
-"""progress(stage, done, total)"""
 
 
 @dataclass

@@ -24,24 +24,9 @@ def units(problem: Problem, chosen: Iterable[str]) -> list[tuple[str, ...]]:
     return [g for h in chosen for stage in problem.graph.hyperarcs[h].stages for g in stage]
 
 
-def predecessors(problem: Problem, chosen: Iterable[str]) -> dict[str, list[str]]:
+def predecessors(problem: Problem, chosen: Iterable[str]) -> dict[str, tuple[str, ...]]:
     """Tasks that must end before each task of the chosen hyperarcs starts."""
-    graph = problem.graph
-    chosen_set = set(chosen)
-    maker = {graph.hyperarcs[h].makes: h for h in chosen_set}
-    preds: dict[str, list[str]] = {}
-    for name in chosen_set:
-        arc = graph.hyperarcs[name]
-        before: list[str] = []
-        for child in arc.children:
-            if child in maker:
-                before.extend(graph.hyperarcs[maker[child]].last_tasks)
-        for stage in arc.stages:
-            tasks = [t for group in stage for t in group]
-            for task in tasks:
-                preds[task] = list(before)
-            before = tasks
-    return preds
+    return problem.graph.predecessors(chosen)
 
 
 class _Timeline:

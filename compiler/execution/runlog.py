@@ -32,8 +32,10 @@ from pathlib import Path
 from typing import IO, Any
 
 from compiler.base.safe_read import LOG_LIMIT, JSONError, ReadError, load_json, read_bytes
-from compiler.execute import Event, Replan, ReplayError, Session, WorkerSim
-from compiler.plan_view import view_from_dict
+from compiler.execution.allocation import Replan
+from compiler.execution.events import Event, ReplayError, WorkerSim
+from compiler.execution.session import Session
+from compiler.plan.model import Plan
 
 LOG_FORMAT = "rolecast-run-log"
 LOG_VERSION = 1
@@ -106,8 +108,10 @@ def _open_regular(target: Path) -> IO[bytes]:
     return handle
 
 
-def plan_hash(data: Mapping[str, Any]) -> str:
-    """sha256 of the plan's canonical JSON: the identity a log is bound to."""
+def plan_hash(plan: Plan) -> str:
+    """sha256 of the plan's canonical JSON: the identity a log is bound to (the same for the plan
+    in memory and for the file it was written to)."""
+    data = json.loads(plan.model_dump_json(by_alias=True))
     text = json.dumps(data, sort_keys=True, separators=(",", ":"), ensure_ascii=False)
     return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
@@ -337,7 +341,7 @@ class RunStart:
 
 
 def open_run(
-    data: Mapping[str, Any],
+    plan: Plan,
     *,
     plan_path: str,
     log_path: str | os.PathLike[str],
@@ -352,8 +356,8 @@ def open_run(
     A resumed run takes its seed and worker simulation from the log's header, not from the
     command line: they decide the events, and the rest of the run must be the one that was cut.
     """
-    digest = plan_hash(data)
-    view = view_from_dict(data, name or Path(plan_path).name)
+    digest = plan_hash(plan)
+    shown = name or Path(plan_path).name
     target = Path(log_path)
     header = {"plan_sha256": digest, "plan": plan_path, "seed": 0 if seed is None else seed,
               "sim": sim.to_dict()}
@@ -361,7 +365,8 @@ def open_run(
         log = RunLog.create(target, header)
         notes = [f"{target} was empty (a run killed before its first line): started a new run "
                  "in it"] if resume else []
-        session = Session(view, sim=sim, seed=0 if seed is None else seed, replan=replan, log=log)
+        session = Session(plan, sim=sim, seed=0 if seed is None else seed, replan=replan, log=log,
+                          name=shown)
         return RunStart(session, log, notes)
     handle = _open_regular(target)
     _lock(handle, target)  # before reading: nothing may write between the read and the resume
@@ -371,7 +376,7 @@ def open_run(
         except ReadError as error:
             raise RunLogError(f"{target}: cannot read the run log: {error.reason}") from None
         contents = _checked(parse_log(raw, target), target, digest)
-        session, notes = _replayed(view, contents, target, sim, seed, replan)
+        session, notes = _replayed(plan, shown, contents, target, sim, seed, replan)
     except BaseException:
         handle.close()
         raise
@@ -382,7 +387,7 @@ def open_run(
     return RunStart(session, log, notes)
 
 
-def _replayed(view: Any, contents: LogContents, target: Path, sim: WorkerSim,
+def _replayed(plan: Plan, name: str, contents: LogContents, target: Path, sim: WorkerSim,
               seed: int | None, replan: Replan | None) -> tuple[Session, list[str]]:
     """A Session with the log's events applied, and what the user should be told."""
     header = contents.header
@@ -400,7 +405,7 @@ def _replayed(view: Any, contents: LogContents, target: Path, sim: WorkerSim,
     if logged_sim != sim:
         how = "simulated worker" if logged_sim.enabled else "manual acknowledgements"
         notes.append(f"resuming with the log's {how} and its settings")
-    session = Session(view, sim=logged_sim, seed=logged_seed, replan=replan)
+    session = Session(plan, sim=logged_sim, seed=logged_seed, replan=replan, name=name)
     try:
         session.replay(contents.events)
     except (ReplayError, KeyError, TypeError, ValueError, AttributeError, IndexError,

@@ -1,4 +1,6 @@
-"""Terminal views of a cost table: the paper's Table II and its Figs. 4 and 5 as bar charts."""
+"""Terminal tables of a cost table and a plan: the paper's Table II, the hyperarcs with what each
+costs, a timeline per agent, and what the solver proved (the lines `rolecast compile` prints).
+"""
 
 from __future__ import annotations
 
@@ -12,8 +14,6 @@ from compiler.andor.graph import AndOrGraph
 from compiler.cost.table import CostTable
 from compiler.language.spec import Spec
 from compiler.plan.model import Plan
-
-BAR_WIDTH = 30
 
 
 def _cost(value: float | None) -> str:
@@ -57,47 +57,6 @@ def table_two(
             row.append(assigned.get(task, "-"))
         table.add_row(*row)
     return table
-
-
-def _bar(value: float, label: str, width: int = BAR_WIDTH) -> Text:
-    filled = max(0, min(width, round(value * width)))
-    text = Text(f"{label:<28} ")
-    text.append("█" * filled)
-    text.append("·" * (width - filled), style="dim")
-    text.append(f" {value:.2f}")
-    return text
-
-
-def reach_chart(spec: Spec, graph: AndOrGraph, costs: CostTable) -> Group:
-    """D = R/N of every agent at every pose a task uses (the paper's Fig. 4)."""
-    lines: list[Text] = [Text("Reachability D = R/N per pose and agent (Fig. 4)", style="bold")]
-    seen: set[tuple[str, str]] = set()
-    for by_agent in costs.costs.values():
-        for agent, cost in by_agent.items():
-            for step in cost.steps:
-                if step.pose is None or step.reach is None or step.skill == "transport":
-                    continue
-                key = (agent, step.pose)
-                if key in seen:
-                    continue
-                seen.add(key)
-                hand = f" ({step.reach.hand})" if step.reach.hand else ""
-                lines.append(_bar(step.reach.D, f"{step.pose} · {agent}{hand}"))
-    return Group(*lines)
-
-
-def fatigue_chart(spec: Spec, graph: AndOrGraph, costs: CostTable) -> Group:
-    """V (eq. 6) at the end of every loaded task for every agent (the paper's Fig. 5)."""
-    lines: list[Text] = [Text("Fatigue V per task and agent (Fig. 5)", style="bold")]
-    for task, by_agent in costs.costs.items():
-        loaded = any(s.load > 0 or s.force > 0 for c in by_agent.values() for s in c.steps)
-        if not loaded:
-            continue
-        for agent, cost in by_agent.items():
-            if cost.complexity is None or not cost.steps:
-                continue
-            lines.append(_bar(cost.V, f"{task} · {agent}"))
-    return Group(*lines)
 
 
 def hyperarc_table(plan: Plan) -> Table:

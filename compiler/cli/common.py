@@ -1,0 +1,75 @@
+"""What every command shares: the usage error, how a spec argument is checked and loaded, how
+its warnings are shown, and the console tables are printed on.
+"""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from rich.console import Console
+
+    from compiler.andor.load import Loaded
+    from compiler.language.spec import Spec
+
+STDIN = "-"
+"""The argument that means standard input (a spec, or `-o -` for the plan)."""
+
+
+class UsageError(Exception):
+    """A command-line mistake the user can fix (exit 2)."""
+
+
+def check_spec_path(path: str) -> None:
+    """A spec argument must be `-` or a file: say what it is otherwise (exit 2)."""
+    if path == STDIN:
+        return
+    target = Path(path)
+    if target.is_dir():
+        raise UsageError(f"{path} is a directory, not a spec file")
+    if not target.is_file():
+        raise UsageError(f"no such spec file: {path}")
+
+
+def shown(path: str) -> str:
+    """How a spec argument is named in messages."""
+    return "<stdin>" if path == STDIN else path
+
+
+def print_warnings(spec: Spec) -> None:
+    """A spec's warnings (bidirectional controls...), rendered as its errors would be."""
+    from compiler.base.diagnostics import Diagnostic, render_warnings
+
+    if spec.warnings:
+        found = [Diagnostic(w.span, w.message, w.hints, severity="warning")
+                 for w in spec.warnings]
+        print(render_warnings(found, {}), file=sys.stderr)
+
+
+def require_assembly(spec: Spec, path: str) -> None:
+    """NotAnAssembly for a module, named as the user named the file."""
+    from compiler.language.spec import require_assembly as require
+
+    require(spec, shown(path))
+
+
+def load_checked(path: str, include: Sequence[str] = (), *, assembly: bool = False) -> Loaded:
+    """The spec argument loaded, its graph checked and its warnings shown."""
+    from compiler.andor.load import load
+
+    check_spec_path(path)
+    loaded = load(path, include)
+    print_warnings(loaded.spec)
+    if assembly:
+        require_assembly(loaded.spec, path)
+    return loaded
+
+
+def console() -> Console:
+    """A rich console; when output is not a terminal, wide enough for the tables (120)."""
+    from rich.console import Console
+
+    return Console() if sys.stdout.isatty() else Console(width=120)

@@ -1,0 +1,193 @@
+"""The `rolecast` command line: every subcommand and its arguments, and the one error prefix.
+
+Each subcommand's function lives with its group (spec_commands, compile_commands,
+plan_commands, tool_commands); none is imported before it runs, so `rolecast --help` loads
+nothing of the pipeline.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from typing import Any, NoReturn
+
+from compiler import __version__
+from compiler.base.choices import SOLVERS
+from compiler.base.defaults import BODY_HEIGHT, BODY_MASS, ExitCode
+from compiler.cli.compile_commands import cmd_compile, cmd_costs
+from compiler.cli.plan_commands import cmd_run, cmd_schema, cmd_verify
+from compiler.cli.spec_commands import cmd_check, cmd_fmt, cmd_graph
+from compiler.cli.tool_commands import cmd_cache_clear, cmd_model_human
+
+
+def _add_compute_options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--workers",
+        type=_positive_int,
+        default=None,
+        help="processes for the reachability indices (default: number of cores)",
+    )
+    parser.add_argument(
+        "--no-cache",
+        action="store_true",
+        help="compute every reachability index afresh, without the disk cache",
+    )
+
+
+def _add_include_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--include", action="append", default=[], metavar="DIR",
+        help="a folder the spec's imports may come from, besides the spec's own folder (and "
+        "below) and the shipped specs; may be given more than once",
+    )
+
+
+def _positive_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number of seconds, got {text!r}") from None
+    if not value > 0:
+        raise argparse.ArgumentTypeError("must be more than zero")
+    return value
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError("must be at least 1")
+    return value
+
+
+def add_run_arguments(run: argparse.ArgumentParser) -> None:
+    """The arguments of `rolecast run` (and of `python -m tui`, which is the same command)."""
+    run.add_argument("target", metavar="SPEC_OR_PLAN",
+                     help="a .asm spec (compiled first) or a .plan.json plan")
+    run.add_argument("--speed", type=_positive_float, default=1.0,
+                     help="simulated seconds per real second (default 1)")
+    run.add_argument("--manual", action="store_true",
+                     help="no simulated worker: every gesture is a key press")
+    run.add_argument("--log", help="run log (default: NAME.plan.log beside the plan)")
+    run.add_argument("--resume", action="store_true", help="continue a run from its log")
+    run.add_argument("--seed", type=int, default=None,
+                     help="seed of the simulated worker's gestures")
+    _add_include_option(run)
+    run.add_argument("--headless", action="store_true",
+                     help="no dashboard: run to the end with the simulated worker, each event "
+                     "to standard output as a JSON line (also where there is no terminal)")
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with the one error prefix: `rolecast: error:` whichever subcommand erred, and
+    subcommands (at every depth: `model human`, `cache clear`) that take --debug too."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self.register("action", "parsers", _SubParsers)
+
+    def error(self, message: str) -> NoReturn:
+        self.print_usage(sys.stderr)
+        self.exit(ExitCode.USAGE, f"rolecast: error: {message}\n")
+
+
+class _SubParsers(argparse._SubParsersAction):
+    """Every subcommand also takes --debug (after its name, where people type it)."""
+
+    def add_parser(self, name: str, **kwargs: Any) -> argparse.ArgumentParser:
+        parser = super().add_parser(name, **kwargs)
+        parser.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
+                            help="show tracebacks of internal errors")
+        return parser
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(
+        prog="rolecast",
+        description="Compile a collaborative assembly spec (.asm) into a capability-aware "
+        "role allocation plan for a human-robot team. A spec may be `-`, standard input.",
+        epilog="exit status: 0 success; 1 an invalid spec, no feasible plan or a file that "
+        "cannot be written; 2 wrong command-line use; 70 a bug in rolecast",
+    )
+    parser.add_argument("--version", action="version", version=f"rolecast {__version__}")
+    parser.add_argument("--debug", action="store_true", help="show tracebacks of internal errors")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+
+    check = sub.add_parser("check", help="check a spec and print a summary")
+    check.add_argument("spec")
+    _add_include_option(check)
+    check.set_defaults(run=cmd_check)
+
+    graph = sub.add_parser("graph", help="print the AND/OR graph")
+    graph.add_argument("spec")
+    graph.add_argument("--format", choices=("text", "dot", "mermaid"), default="text")
+    _add_include_option(graph)
+    graph.set_defaults(run=cmd_graph)
+
+    fmt = sub.add_parser("fmt", help="print the spec in its canonical layout")
+    fmt.add_argument("spec")
+    mode = fmt.add_mutually_exclusive_group()
+    mode.add_argument("--check", action="store_true", help="exit 1 if not in canonical layout")
+    mode.add_argument("--write", action="store_true", help="rewrite the file in place")
+    fmt.set_defaults(run=cmd_fmt)
+
+    model = sub.add_parser("model", help="generate agent models")
+    model_sub = model.add_subparsers(dest="model", metavar="MODEL", required=True)
+    human = model_sub.add_parser("human", help="write the 31-DOF human model as a URDF")
+    human.add_argument("--height", type=float, default=BODY_HEIGHT,
+                       help=f"stature in m (default {BODY_HEIGHT:g})")
+    human.add_argument("--mass", type=float, default=BODY_MASS,
+                       help=f"body mass in kg (default {BODY_MASS:g})")
+    human.add_argument("-o", "--output", help="URDF file to write (default: standard output)")
+    human.set_defaults(run=cmd_model_human)
+
+    costs = sub.add_parser("costs", help="print the cost of every task for every agent")
+    costs.add_argument("spec")
+    _add_compute_options(costs)
+    _add_include_option(costs)
+    costs.set_defaults(run=cmd_costs)
+
+    compile_ = sub.add_parser("compile", help="compile a spec into an allocation plan")
+    compile_.add_argument("spec")
+    compile_.add_argument("-o", "--output", help="plan file, `-` for standard output (default: "
+                          "NAME.plan.json beside the spec; standard output for a spec from `-`)")
+    compile_.add_argument("--solver", choices=SOLVERS, default=None,
+                          help="cpsat (default: the spec's setting) or the paper's A* reference")
+    compile_.add_argument("--time-limit", type=_positive_float, default=None,
+                          help="seconds for the solver (default: the spec's setting, 30 s)")
+    _add_compute_options(compile_)
+    _add_include_option(compile_)
+    compile_.set_defaults(run=cmd_compile)
+
+    verify = sub.add_parser(
+        "verify", help="check every constraint of a plan, without a solver",
+        description="Check a plan file on its own: every number is one, every constraint "
+        "holds (one alternative per needed node, stage and child order, together groups, one "
+        "task at a time per agent, durations) and the costs and the objective add up. "
+        "What only the spec knows is out of reach of a plan-only check: whether each cost is "
+        "the one the spec and the agents' models give (another agent's cost lowered, a pose's "
+        "reachability raised, a skill added), whether the graph is the spec's. --spec SPEC "
+        "recomputes those from the spec and compares.",
+    )
+    verify.add_argument("plan")
+    verify.add_argument("--spec", help="recompute the team, the graph and every cost from this "
+                        "spec and compare them with the plan's (uses the reachability cache)")
+    _add_compute_options(verify)
+    _add_include_option(verify)
+    verify.set_defaults(run=cmd_verify)
+
+    schema = sub.add_parser("schema", help="print the JSON Schema of the plan file")
+    schema.set_defaults(run=cmd_schema)
+
+    run = sub.add_parser("run", help="execute a plan step by step in the terminal dashboard")
+    add_run_arguments(run)
+    run.set_defaults(run=cmd_run)
+
+    cache = sub.add_parser("cache", help="manage the reachability cache")
+    cache_sub = cache.add_subparsers(dest="cache", metavar="ACTION", required=True)
+    clear = cache_sub.add_parser("clear", help="delete every cached reachability index")
+    clear.set_defaults(run=cmd_cache_clear)
+
+    return parser

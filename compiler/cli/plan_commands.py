@@ -1,0 +1,82 @@
+"""The commands that start from a plan: `verify`, `schema` and `run` (the dashboard, or
+`--headless` for scripts).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from compiler.base.defaults import ExitCode
+from compiler.cli.common import STDIN, UsageError
+
+
+def cmd_verify(args: argparse.Namespace) -> int:
+    from compiler.plan.model import PlanFileError
+    from compiler.plan.read import read_plan
+    from compiler.plan.verify import verify_plan
+
+    if Path(args.plan).is_dir():
+        raise UsageError(f"{args.plan} is a directory, not a plan file")
+    try:
+        plan = read_plan(args.plan)
+    except PlanFileError as error:
+        print(f"rolecast: error: {error}", file=sys.stderr)
+        return ExitCode.INVALID
+    violations = verify_plan(plan)
+    if args.spec and not violations:
+        from compiler.plan.against_spec import against_spec
+
+        if not Path(args.spec).is_file():
+            raise UsageError(f"no such spec file: {args.spec}")
+        against = against_spec(plan, args.spec, include=args.include, workers=args.workers,
+                               use_cache=not args.no_cache)
+        for note in against.notes:
+            print(f"{args.plan}: note: {note}", file=sys.stderr)
+        violations = against.violations
+    for violation in violations:
+        print(f"{args.plan}: violation: {violation}", file=sys.stderr)
+    if violations:
+        count = f"{len(violations)} violation{'s' if len(violations) != 1 else ''}"
+        print(f"rolecast: error: {args.plan}: {count}", file=sys.stderr)
+        return ExitCode.INVALID
+    spec_too = " and its costs are the spec's" if args.spec else ""
+    print(f"{args.plan}: ok (every constraint holds{spec_too}; objective cost "
+          f"{plan.objective.cost:.4f}, makespan {plan.objective.makespan:.1f} s)")
+    return ExitCode.OK
+
+
+def cmd_schema(args: argparse.Namespace) -> int:
+    import json
+
+    from compiler.plan.read import plan_json_schema
+
+    print(json.dumps(plan_json_schema(), indent=2))
+    return ExitCode.OK
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    if args.target == STDIN:
+        raise UsageError("run needs a spec or plan file: the dashboard reads the keyboard, so "
+                         "standard input cannot also be the spec")
+    if Path(args.target).is_dir():
+        raise UsageError(f"{args.target} is a directory, not a spec or plan file")
+    if args.headless:
+        if args.manual:
+            raise UsageError("--manual needs the dashboard (a person acknowledges with keys); "
+                             "--headless runs the simulated worker")
+        from compiler.execution.headless import run_headless
+
+        return int(run_headless(args.target, log=args.log, resume=args.resume, seed=args.seed,
+                                include=args.include))
+    if not (sys.stdout.isatty() and sys.stdin.isatty()):
+        print("rolecast: error: run needs a terminal for its dashboard (standard input or "
+              "output is not one); pass --headless to run the plan without it, events to "
+              "standard output as JSON lines", file=sys.stderr)
+        return ExitCode.USAGE
+    # The dashboard lives in tui/, imported here only: the compiler never imports textual.
+    from tui.run import run_command
+
+    return int(run_command(args.target, speed=args.speed, manual=args.manual, log=args.log,
+                           resume=args.resume, seed=args.seed, include=args.include))

@@ -1,0 +1,347 @@
+"""Execution: a plan carried out in simulated time, as an event-driven state machine (a Session).
+
+A Session holds a run's state: the allocation in force and its structure (structure.py), where
+each task stands (events.py), every agent's fatigue (fatigue_track.py). It changes only through
+events: the next one the state leads to by itself (clockwork.py), a person's action, or a
+replan (replanning.py); one transition function (transitions.py) applies each, live or replayed.
+
+Determinism is what makes `--resume` exact. Every change of state is an event (and so is the
+clock where a run was stopped, `stop`), and one transition function serves the live run and the
+replay of a log. A replan's event carries the whole new allocation, so a replay never runs the
+solver. The solver is injected (`Replan`), so this package imports neither it nor any UI; the
+plan it runs is the plan file's model (compiler.plan.model), the contract.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable, Mapping
+
+from compiler.execution import clockwork, transitions
+from compiler.execution.allocation import Allocation, Replan, ReplanRequest
+from compiler.execution.events import (
+    ActionError,
+    Event,
+    EventSink,
+    ReplayError,
+    Status,
+    TaskRun,
+    WorkerSim,
+    draw,
+)
+from compiler.execution.fatigue_track import FatigueTracker
+from compiler.execution.structure import TaskStructure
+from compiler.execution.team import Weights, betas_of, reweighted_costs, team_of
+from compiler.plan.graph import graph_of
+from compiler.plan.model import Plan
+from compiler.solve.problem import Pin
+
+
+class Session:
+    """One execution of a plan. Drivers call `advance_to`/`step`; people call the actions."""
+
+    def __init__(
+        self,
+        plan: Plan,
+        *,
+        sim: WorkerSim | None = None,
+        seed: int = 0,
+        replan: Replan | None = None,
+        log: EventSink | None = None,
+        on_event: Callable[[Event], None] | None = None,
+        name: str = "plan",
+    ) -> None:
+        self.plan = plan
+        self.name = name
+        """How the dashboard names the run (the plan file's name)."""
+        self.graph = graph_of(plan)
+        self.sim = sim or WorkerSim()
+        self.seed = seed
+        self.replan = replan
+        self.log = log
+        self.on_event = on_event
+        self.events: list[Event] = []
+        self.clock = 0.0
+        """time of the last event"""
+        self.now = 0.0
+        """the driver's simulated time (>= clock)"""
+        self.finished = False
+        self.forbidden: set[tuple[str, str]] = set()
+        self.betas: dict[str, Weights] = betas_of(plan)
+        """The betas of eq. (7) the plan's costs were computed with."""
+        self.weights: dict[str, Weights] = {a: dict(b) for a, b in self.betas.items()}
+        """The betas in force (a what-if adopted changes them)."""
+        self.replan_pending: tuple[str, str] | None = None
+        self.messages: list[str] = []
+        self.runs: dict[str, TaskRun] = {}
+        self._next: Event | None = None
+        self.fatigue_track = FatigueTracker(plan, team_of(plan), self._busy)
+        self.history = self.fatigue_track.history
+        self.set_allocation(Allocation.of_plan(plan))
+
+    # -- the allocation in force and its structure ----------------------------------------------
+
+    def set_allocation(self, allocation: Allocation) -> None:
+        """Run `allocation` from now on: started work stays as it is, pending work follows it."""
+        self.allocation = allocation
+        for task in list(self.runs):
+            if task not in allocation.tasks:
+                if self.runs[task].status is not Status.PENDING:
+                    raise ReplayError(f"a replan drops task '{task}', which has started")
+                del self.runs[task]
+        for task, (agent, start, end) in allocation.tasks.items():
+            run = self.runs.get(task)
+            if run is None:
+                self.runs[task] = TaskRun(agent, end - start)
+            elif run.status is Status.PENDING:
+                run.agent, run.duration = agent, end - start
+        structure = TaskStructure.of(self.plan, self.graph, allocation)
+        self.preds, self.succs, self.groups = structure.preds, structure.succs, structure.groups
+        self.order, self.gesture_by = structure.order, structure.gesture_by
+        self.structure = structure
+        self._next = None
+
+    def forget_next(self) -> None:
+        """The state changed: the next event is to be found again."""
+        self._next = None
+
+    # -- reading the state ----------------------------------------------------------------------
+
+    def status(self, task: str) -> Status | None:
+        run = self.runs.get(task)
+        return None if run is None else run.status
+
+    def run_of(self, task: str) -> TaskRun | None:
+        return self.runs.get(task)
+
+    def is_blocked(self, task: str) -> bool:
+        run = self.runs.get(task)
+        return run is not None and run.blocked
+
+    def agent_of(self, task: str) -> str | None:
+        placed = self.allocation.tasks.get(task)
+        return None if placed is None else placed[0]
+
+    def current(self, agent: str) -> str | None:
+        """The task the agent is doing (running, or waiting for a gesture)."""
+        for t in self.order[agent]:
+            if self.runs[t].status in (Status.RUNNING, Status.AWAITING):
+                return t
+        return None
+
+    def _busy(self, agent: str) -> tuple[str, float] | None:
+        task = self.current(agent)
+        if task is None:
+            return None
+        start = self.runs[task].start
+        assert start is not None
+        return task, start
+
+    def upcoming(self, agent: str) -> str | None:
+        """The agent's next task not yet started, in the plan's order."""
+        for t in self.order[agent]:
+            if self.runs[t].status is Status.PENDING:
+                return t
+        return None
+
+    def pending_acks(self) -> list[tuple[str, str, float, int]]:
+        """(task, worker, waiting since, warnings) for every gesture the session waits for."""
+        out = []
+        for t, run in self.runs.items():
+            worker = self.gesture_by.get(t)
+            if run.status is Status.AWAITING and worker is not None:
+                out.append((t, worker, run.end if run.end is not None else self.clock,
+                            run.gestures))
+        return sorted(out, key=lambda x: (x[2], self.plan.task_order[x[0]]))
+
+    def done_count(self) -> tuple[int, int]:
+        done = sum(r.status is Status.DONE for r in self.runs.values())
+        return done, len(self.runs)
+
+    def projection(self) -> dict[str, tuple[float, float]]:
+        """Expected (start, end) of every task from now (what the timeline draws)."""
+        return self.structure.projection(self.runs, self.now)
+
+    def fatigue(self, agent: str, at: float | None = None) -> float:
+        """The agent's V (eq. 6) at `at` (default: now)."""
+        return self.fatigue_track.at(agent, self.now if at is None else at)
+
+    def fatigue_series(self, agent: str, count: int, until: float | None = None) -> list[float]:
+        """V sampled at `count` evenly spaced times from 0 to `until` (the sparkline's data)."""
+        return self.fatigue_track.series(agent, count, self.now if until is None else until)
+
+    def costs_now(self, task: str) -> dict[str, float | None]:
+        """c(w, task) for every agent with the weights in force (after any what-if)."""
+        from compiler.cost.weights import reweighted
+
+        return {a: reweighted(cost, self.betas[a], self.weights[a])
+                for a, cost in self.plan.task(task).costs.items()}
+
+    # -- events ---------------------------------------------------------------------------------
+
+    def peek(self) -> Event | None:
+        """The next event the state leads to by itself (None: waiting for a person, or over)."""
+        if self._next is None and not self.finished:
+            self._next = clockwork.next_event(self)
+        return self._next
+
+    def _emit(self, event: Event) -> Event:
+        event = {"n": len(self.events), **{k: v for k, v in event.items() if k != "n"}}
+        if self.log is not None:
+            self.log.append(event)
+        transitions.apply(self, event)
+        self.events.append(event)
+        if self.on_event is not None:
+            self.on_event(event)
+        return event
+
+    def replay(self, events: Iterable[Event]) -> None:
+        """Apply a log's events without writing them again (the first half of --resume)."""
+        for event in events:
+            if event.get("n") != len(self.events):
+                raise ReplayError(f"event numbered {event.get('n')} where {len(self.events)} "
+                                  "was expected")
+            transitions.apply(self, event)
+            self.events.append(event)
+
+    def replan_request(
+        self, costs: Mapping[str, Mapping[str, float | None]] | None = None
+    ) -> ReplanRequest:
+        """Done and running work pinned as it happened; nothing new before the clock."""
+        pinned: dict[str, Pin] = {}
+        for t, run in self.runs.items():
+            if run.status is Status.PENDING:
+                continue
+            assert run.start is not None
+            end = run.end if run.status is Status.DONE and run.end is not None else max(
+                run.start + run.duration, self.clock)
+            pinned[t] = (run.agent, run.start, end)
+        return ReplanRequest(pinned, frozenset(self.forbidden), self.clock, costs)
+
+    # -- driving --------------------------------------------------------------------------------
+
+    def step(self) -> Event | None:
+        """Apply the next event, whenever it is due (the dashboard's `n`)."""
+        event = self.peek()
+        if event is None:
+            return None
+        return self._emit(event)
+
+    def advance_to(self, t: float, *, until_replan: bool = False) -> list[Event]:
+        """Apply every event due by `t` and move the clock there.
+
+        With `until_replan`, stop before a replan (the clock stays at the rejection) so that a
+        dashboard can run the solver in a thread; the next call carries on.
+        """
+        applied: list[Event] = []
+        while True:
+            if until_replan and self.replan_pending is not None:
+                return applied
+            event = self.peek()
+            if event is None or event["t"] > t:
+                break
+            applied.append(self._emit(event))
+        if not self.finished:
+            self.now = max(self.now, t)
+        return applied
+
+    def stop(self) -> Event | None:
+        """Log where the driver's clock stands, before the run is left (the dashboard's `q`).
+
+        Between events the clock runs on unlogged: stopped 14 s into a 30 s task, a log without
+        this event resumes at the task's start, and the 14 s the dashboard showed are lost. The
+        `stop` event carries the time to the log; replaying it moves the clock there, and since
+        every event due by then was applied first, the events after it are the ones the
+        uninterrupted run has (a stop only adds itself). Nothing is logged when the clock has not
+        moved since the last event, the run is over, or a replan is pending (the clock waits at
+        the rejection until the solver answers).
+        """
+        if self.finished or self.replan_pending is not None:
+            return None
+        self.advance_to(self.now, until_replan=True)
+        if self.finished or self.replan_pending is not None or self.now <= self.clock + 1e-9:
+            return None
+        return self._emit({"t": self.now, "type": "stop"})
+
+    def run_to_end(self, limit: int = 1_000_000) -> None:
+        """Run with the simulated worker until the end or until a person is needed."""
+        for _ in range(limit):
+            if self.step() is None:
+                return
+
+    # -- a person's actions ---------------------------------------------------------------------
+
+    def acknowledge(self, task: str | None = None) -> Event:
+        """The worker's gesture: ends a task that waits for one (or a worker's running task)."""
+        self.advance_to(self.now)
+        if task is None:
+            waiting = self.pending_acks()
+            if waiting:
+                task = waiting[0][0]
+            else:
+                running = [t for t, r in self.runs.items() if r.status is Status.RUNNING
+                           and self.plan.agent(r.agent).is_human]
+                blocked = [t for t, r in self.runs.items() if r.blocked]
+                if not running and not blocked:
+                    raise ActionError("no task waits for a gesture")
+                task = (running or blocked)[0]
+        run = self.runs.get(task)
+        if run is None:
+            raise ActionError(f"{task} is not in the plan being run")
+        if run.blocked:
+            event = self._emit({"t": self.now, "type": "accept", "task": task, "by": "manual"})
+        elif run.status is Status.AWAITING and self.gesture_by[task] is not None:
+            event = self._emit({"t": self.now, "type": "ack", "task": task, "by": "manual"})
+        elif run.status is Status.RUNNING and self.plan.agent(run.agent).is_human:
+            event = self._emit({"t": self.now, "type": "ack", "task": task, "by": "manual"})
+        else:
+            raise ActionError(f"{task} does not wait for a gesture ({run.status.value})")
+        self.advance_to(self.now)
+        return event
+
+    def reject(self, task: str | None = None) -> Event:
+        """The worker declines a task of theirs: replan the rest with it forbidden to them."""
+        self.advance_to(self.now)
+        if task is None:
+            workers = [a.name for a in self.plan.agents if a.is_human]
+            mine = [self.current(a) for a in workers] + [self.upcoming(a) for a in workers]
+            found = [t for t in mine if t is not None]
+            if not found:
+                raise ActionError("no worker has a task to decline")
+            task = found[0]
+        run = self.runs.get(task)
+        if run is None or run.status is Status.DONE:
+            raise ActionError(f"{task} is not a task still to do")
+        if not self.plan.agent(run.agent).is_human:
+            raise ActionError(f"{task} is {run.agent}'s, a robot's: only a worker declines")
+        if self.replan_pending is not None:
+            raise ActionError("a replan is already under way")
+        event = self._emit({"t": self.now, "type": "reject", "task": task, "agent": run.agent,
+                            "by": "manual"})
+        self.advance_to(self.now)  # the replan and whatever it lets start, at once
+        return event
+
+    def what_if(self, weights: Mapping[str, Mapping[str, float]]) -> Allocation | None:
+        """The rest of the plan with other betas (eq. 7), without changing anything yet."""
+        if self.replan is None:
+            return None
+        merged = {**self.weights, **{a: dict(w) for a, w in weights.items()}}
+        return self.replan(self.replan_request(reweighted_costs(self.plan, merged)))
+
+    def adopt(self, allocation: Allocation, weights: Mapping[str, Mapping[str, float]]) -> Event:
+        """Run the what-if's answer from now on (logged whole, like any replan)."""
+        self.advance_to(self.now)
+        if self.finished:
+            raise ActionError("the run is over")
+        for task, run in self.runs.items():
+            placed = allocation.tasks.get(task)
+            if run.status is not Status.PENDING and (placed is None or placed[0] != run.agent):
+                raise ActionError(f"the run has moved on ({task} has started): solve again")
+        return self._emit({"t": self.now, "type": "replan", "reason": "what-if",
+                           "weights": {a: dict(w) for a, w in weights.items()},
+                           **allocation.to_event()})
+
+
+__all__ = [
+    "ActionError", "Allocation", "Event", "EventSink", "Replan", "ReplanRequest", "ReplayError",
+    "Session", "Status", "WorkerSim", "draw",
+]
