@@ -20,15 +20,17 @@ BAR_WIDTH = 30
 
 
 def reachability_by_pose(costs: Iterable[Mapping[str, AgentTaskCost]]
-                         ) -> dict[str, dict[str, float]]:
-    """pose -> agent -> D: the best index any task's step records there (the chosen hand's)."""
-    best: dict[str, dict[str, float]] = {}
+                         ) -> dict[str, dict[str, tuple[float, str | None]]]:
+    """pose -> agent -> (D, hand): the best index any task's step records there, and the hand
+    it was reached with (a human's; None for a robot)."""
+    best: dict[str, dict[str, tuple[float, str | None]]] = {}
     for by_agent in costs:
         for agent, cost in by_agent.items():
             for step in cost.steps:
                 if step.pose is not None and step.reach is not None:
                     row = best.setdefault(step.pose, {})
-                    row[agent] = max(row.get(agent, 0.0), step.reach.D)
+                    if agent not in row or step.reach.D > row[agent][0]:
+                        row[agent] = (step.reach.D, step.reach.hand)
     return best
 
 
@@ -39,18 +41,23 @@ def reachability_figure(costs: Iterable[Mapping[str, AgentTaskCost]], agents: Se
     text = Text(f"{title}\n", style="bold")
     if not best:
         return text.append("the plan records no reachability", style="dim")
-    pad = max(len(a) for a in agents) + 2
+
+    def label(agent: str, hand: str | None) -> str:
+        return agent if hand is None else f"{agent} ({hand})"
+
+    pad = max([len(a) for a in agents]
+              + [len(label(a, hand)) for row in best.values() for a, (_, hand) in row.items()]) + 2
     bar_width = max(width - pad - 20, 10)
     for pose, row in best.items():
         text.append(f"{pose}\n", style="underline")
         for agent in agents:
             if agent not in row:
                 continue
-            d = row[agent]
+            d, hand = row[agent]
             full = int(round(d * bar_width))
             bar = "█" * full + "·" * (bar_width - full)
             note = "  unreachable" if d <= 0 else ""
-            text.append(f"  {agent:<{pad}}{bar} {d:4.2f}{note}\n")
+            text.append(f"  {label(agent, hand):<{pad}}{bar} {d:4.2f}{note}\n")
     return text
 
 
