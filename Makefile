@@ -6,7 +6,7 @@ STAMP := $(VENV)/.installed-stamp
 EXAMPLE := examples/aluminium_frame.asm
 PLAN := examples/aluminium_frame.plan.json
 
-.PHONY: demo test lint typecheck tmux setup clean
+.PHONY: demo test lint typecheck imports tmux setup clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -32,14 +32,19 @@ lint: $(STAMP)
 typecheck: $(STAMP)
 	$(BIN)/mypy
 
+# The stages import only from the stages below them, and the compiler never imports textual
+# (the contracts are [tool.importlinter] in pyproject.toml; docs/architecture.md draws them).
+imports: $(STAMP)
+	$(BIN)/lint-imports
+
 tmux:
 	@command -v tmux >/dev/null 2>&1 || { \
 	  echo "installing tmux for the dashboard's end-to-end test"; \
 	  (apt-get update -qq && apt-get install -y -qq tmux) >/dev/null 2>&1 || \
 	  echo "could not install tmux: the dashboard's end-to-end test will be skipped"; }
 
-test: lint typecheck tmux
+test: lint typecheck imports tmux
 	$(BIN)/pytest
 
 clean:
-	rm -rf $(VENV) .mypy_cache .ruff_cache .pytest_cache
+	rm -rf $(VENV) .mypy_cache .ruff_cache .pytest_cache .import_linter_cache

@@ -1,9 +1,11 @@
 """rolecast's compiler: .asm spec -> AND/OR graph -> cost table (eq. 7) -> allocation plan.
 
-The public API is small on purpose: `load_spec` gives a validated Spec (raising SpecError with
-every diagnostic), `build_graph` its AND/OR graph. Later stages import from their own modules.
-The names are loaded on first use, so `rolecast --help` and the dashboard do not pay for the
-parser and the spec models before they need them.
+The stages are packages in pipeline order (docs/architecture.md); this module is the small,
+stable front of them: `load_spec` gives a validated Spec (raising SpecError with every
+diagnostic), `load` the spec with its AND/OR graph, `analyse` everything the cost stage knows,
+`compile_spec` the whole pipeline, `read_plan` a plan file as the one `Plan` model. The names
+are loaded on first use, so `rolecast --help` and the dashboard do not pay for the parser, the
+models or the solver before they need them.
 """
 
 from __future__ import annotations
@@ -12,19 +14,32 @@ from importlib import import_module
 from typing import TYPE_CHECKING, Any
 
 __version__ = "0.1.0"
+"""The one version (pyproject.toml reads it from here)."""
 
 _EXPORTS = {
     "AndOrGraph": "compiler.andor.graph",
     "build_graph": "compiler.andor.graph",
     "Diagnostic": "compiler.base.diagnostics",
     "SpecError": "compiler.base.diagnostics",
+    "load": "compiler.andor.load",
     "load_spec": "compiler.andor.load",
+    "Analysis": "compiler.cost.analysis",
+    "analyse": "compiler.cost.analysis",
+    "compile_spec": "compiler.pipeline",
+    "Plan": "compiler.plan.model",
+    "PlanFileError": "compiler.plan.model",
+    "read_plan": "compiler.plan.read",
+    "write_plan": "compiler.plan.read",
 }
 
 if TYPE_CHECKING:
     from compiler.andor.graph import AndOrGraph, build_graph
-    from compiler.andor.load import load_spec
+    from compiler.andor.load import load, load_spec
     from compiler.base.diagnostics import Diagnostic, SpecError
+    from compiler.cost.analysis import Analysis, analyse
+    from compiler.pipeline import compile_spec
+    from compiler.plan.model import Plan, PlanFileError
+    from compiler.plan.read import read_plan, write_plan
 
 
 def __getattr__(name: str) -> Any:
@@ -33,4 +48,7 @@ def __getattr__(name: str) -> Any:
     raise AttributeError(f"module 'compiler' has no attribute {name!r}")
 
 
-__all__ = ["AndOrGraph", "Diagnostic", "SpecError", "build_graph", "load_spec", "__version__"]
+__all__ = [
+    "Analysis", "AndOrGraph", "Diagnostic", "Plan", "PlanFileError", "SpecError", "__version__",
+    "analyse", "build_graph", "compile_spec", "load", "load_spec", "read_plan", "write_plan",
+]

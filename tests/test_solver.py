@@ -362,7 +362,7 @@ def test_a_greedy_plan_says_it_is_one() -> None:
     with nothing to tell it apart. Now its status is HEURISTIC, and the plan and the CLI say
     why. The search is cut short by CP-SAT's deterministic work limit (0: stop before the
     first solution), so the test does not depend on how busy the machine is."""
-    from compiler.report import solver_summary
+    from compiler.report.tables import solver_summary
 
     instance = sized(200, 8, seed=1, agent_types=4)
     solution = solve(instance.graph, instance.costs, time_limit=30.0, work_limit=0.0)

@@ -20,12 +20,12 @@ from textual.containers import Horizontal, Vertical, VerticalScroll
 from textual.screen import Screen
 from textual.widgets import Footer, TabbedContent, TabPane
 
-from compiler.base.progress import Progress
-from compiler.execution.events import ActionError, Event, Status
+from compiler.execution.events import ActionError, Event
 from compiler.execution.replanning import SolverReplan
 from compiler.execution.runlog import RunStart
 from compiler.execution.session import Session
-from tui.screens import CompileScreen, WhatIfScreen
+from tui import keys
+from tui.screens import CompileScreen, Job, WhatIfScreen
 from tui.widgets import (
     AgentsPanel,
     CostPanel,
@@ -36,10 +36,6 @@ from tui.widgets import (
     StatusLine,
     Timeline,
 )
-
-SPEEDS = (0.25, 0.5, 1.0, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0, 200.0, 500.0)
-Job = Callable[[Progress], RunStart]
-"""Compile a spec and open its run (in a thread worker); raises a user-facing error."""
 
 
 class RunScreen(Screen[None]):
@@ -69,6 +65,8 @@ class RunScreen(Screen[None]):
         super().__init__()
         self.session = session
         self.notes = notes if notes is not None else []
+        self.logged = 0
+        """events already written to the event log widget"""
 
     def compose(self) -> ComposeResult:
         s = self.session
@@ -107,6 +105,44 @@ class RunScreen(Screen[None]):
         self.query_one("#timeline-box").border_subtitle = LEGEND
         self.query_one(GraphTree).focus()
 
+    def redraw(self, events: list[Event], *, speed: float, paused: bool, busy: str | None,
+               selected: str | None) -> None:
+        """Redraw from the Session: labels only of the tasks the events touched."""
+        status = self.query_one(StatusLine)
+        status.speed, status.paused, status.busy = speed, paused, busy
+        status.show()
+        touched: set[str] = set()
+        replanned = False
+        for event in events:
+            touched.update(event.get("tasks") or [event.get("task") or ""])
+            replanned |= event["type"] in ("replan", "replan_failed", "reject")
+        tree = self.query_one(GraphTree)
+        if replanned:
+            tree.show_tasks(None)
+        elif touched:
+            tree.show_tasks(touched & set(self.session.plan.task_order))
+        timeline = self.query_one(Timeline)
+        timeline.selected = selected
+        for widget in (timeline, self.query_one(AgentsPanel), self.query_one(PendingPanel)):
+            widget.show()
+        if selected in touched or replanned or not events:
+            self.query_one(CostPanel).show()
+        fresh = self.session.events[self.logged:]
+        if fresh:
+            self.query_one(EventLog).add(fresh)
+            self.logged = len(self.session.events)
+        elif not events:
+            self.query_one(EventLog).show()
+
+    def select(self, task: str) -> None:
+        """Show a task's costs and mark it on the timeline."""
+        cost = self.query_one(CostPanel)
+        cost.task_name = task
+        cost.show()
+        timeline = self.query_one(Timeline)
+        timeline.selected = task
+        timeline.show()
+
 
 class RolecastApp(App[None]):
     """Runs one plan: from a Session ready to go, or from a job that compiles a spec first."""
@@ -133,8 +169,6 @@ class RolecastApp(App[None]):
         self._live = False
         """True once the dashboard is drawn and the clock runs (keys are ignored before)."""
         self._last = time.monotonic()
-        self._logged = 0
-        """events already written to the event log widget"""
         self._quit_when_idle = False
         """`q` came while the solver ran in a thread: quit once it has answered."""
 
@@ -144,25 +178,7 @@ class RolecastApp(App[None]):
         if self.start is not None:
             self._begin(self.start)
         elif self.job is not None:
-            self.push_screen(CompileScreen(self.target))
-            self._compile(self.job)
-
-    @work(thread=True, exclusive=True, group="compile")
-    def _compile(self, job: Job) -> None:
-        def progress(stage: str, done: int, total: int) -> None:
-            screen = self.screen
-            if isinstance(screen, CompileScreen):
-                self.call_from_thread(screen.progress, stage, done, total)
-
-        try:
-            start = job(progress)
-        except Exception as error:  # a user-facing error from the compiler or the log
-            message = str(error)
-            if ": error: " not in message.split("\n")[0]:
-                message = f"rolecast: error: {message}"
-            self.call_from_thread(self.exit, None, 1, message)
-            return
-        self.call_from_thread(self._begin, start)
+            self.push_screen(CompileScreen(self.target, self.job, self._begin))
 
     def _begin(self, start: RunStart) -> None:
         self.start = start
@@ -228,35 +244,12 @@ class RolecastApp(App[None]):
             screen.query_one(StatusLine).show()
 
     def refresh_dashboard(self, events: list[Event]) -> None:
-        """Redraw from the Session: labels only of the tasks the events touched."""
+        """Redraw from the Session (RunScreen.redraw), and say what the events call for."""
         screen = self._dashboard()
         if screen is None or self.session is None:
             return
-        status = screen.query_one(StatusLine)
-        status.speed, status.paused, status.busy = self.speed, self.paused, self.busy
-        status.show()
-        touched: set[str] = set()
-        replanned = False
-        for event in events:
-            touched.update(event.get("tasks") or [event.get("task") or ""])
-            replanned |= event["type"] in ("replan", "replan_failed", "reject")
-        tree = screen.query_one(GraphTree)
-        if replanned:
-            tree.show_tasks(None)
-        elif touched:
-            tree.show_tasks(touched & set(self.session.plan.task_order))
-        timeline = screen.query_one(Timeline)
-        timeline.selected = self.selected
-        for widget in (timeline, screen.query_one(AgentsPanel), screen.query_one(PendingPanel)):
-            widget.show()
-        if self.selected in touched or replanned or not events:
-            screen.query_one(CostPanel).show()
-        fresh = self.session.events[self._logged:]
-        if fresh:
-            screen.query_one(EventLog).add(fresh)
-            self._logged = len(self.session.events)
-        elif not events:
-            screen.query_one(EventLog).show()
+        screen.redraw(events, speed=self.speed, paused=self.paused, busy=self.busy,
+                      selected=self.selected)
         if events:
             for event in events:
                 if event["type"] in ("warn", "replan_failed"):
@@ -326,14 +319,9 @@ class RolecastApp(App[None]):
         session = self._idle_session()
         if session is None:
             return
-        task = self.selected
-        wants = task is not None and (session.is_blocked(task) or (
-            session.status(task) is Status.AWAITING and session.gesture_by.get(task)) or (
-            session.status(task) is Status.RUNNING and session.agent_of(task) is not None
-            and session.plan.agent(session.agent_of(task) or "").is_human))
         before = len(session.events)
         try:
-            session.acknowledge(task if wants else None)
+            session.acknowledge(keys.ack_target(session, self.selected))
         except ActionError as problem:
             self.notify(str(problem), severity="warning", timeout=3)
         self.refresh_dashboard(session.events[before:])
@@ -342,11 +330,8 @@ class RolecastApp(App[None]):
         session = self._idle_session()
         if session is None:
             return
-        task = self.selected
-        mine = task is not None and session.status(task) not in (None, Status.DONE) and (
-            session.plan.agent(session.agent_of(task) or "").is_human
-            if session.agent_of(task) else False)
-        self._mutate(lambda: session.reject(task if mine else None), "replanning")
+        task = keys.reject_target(session, self.selected)
+        self._mutate(lambda: session.reject(task), "replanning")
 
     def action_toggle_pause(self) -> None:
         if not self._live:
@@ -368,22 +353,18 @@ class RolecastApp(App[None]):
             self.notify("nothing happens until a person acts (a: acknowledge)", timeout=3)
 
     def action_faster(self) -> None:
-        self.speed = next((s for s in SPEEDS if s > self.speed), self.speed)
+        self.speed = keys.faster(self.speed)
         self.refresh_dashboard([])
 
     def action_slower(self) -> None:
-        self.speed = next((s for s in reversed(SPEEDS) if s < self.speed), self.speed)
+        self.speed = keys.slower(self.speed)
         self.refresh_dashboard([])
 
     def action_next_task(self, direction: int) -> None:
         session = self._idle_session()
         if session is None:
             return
-        order = sorted(session.plan.task_order, key=lambda t: (
-            session.allocation.tasks[t][1] if t in session.allocation.tasks else float("inf"),
-            session.plan.task_order[t]))
-        at = order.index(self.selected) if self.selected in order else -1
-        task = order[(at + direction) % len(order)]
+        task = keys.task_after(session, self.selected, direction)
         self.dashboard.query_one(GraphTree).select_task(task)  # type: ignore[union-attr]
         self._select(task)
 
@@ -417,12 +398,7 @@ class RolecastApp(App[None]):
         self.selected = task
         screen = self._dashboard()
         if screen is not None:
-            cost = screen.query_one(CostPanel)
-            cost.task_name = task
-            cost.show()
-            timeline = screen.query_one(Timeline)
-            timeline.selected = task
-            timeline.show()
+            screen.select(task)
 
 
 def make_app(*, start: RunStart | None = None, job: Job | None = None, target: str = "",

@@ -17,7 +17,8 @@ from compiler.execution.events import WorkerSim
 from compiler.execution.runlog import RunLogError, RunStart
 from compiler.execution.start import RunTarget
 from compiler.plan.model import PlanFileError
-from tui.app import Job, RolecastApp, make_app
+from tui.app import RolecastApp, make_app
+from tui.screens import Job
 
 
 def _compile_job(run: RunTarget, resume: bool, sim: WorkerSim, seed: int | None,

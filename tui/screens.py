@@ -19,11 +19,15 @@ from textual.screen import ModalScreen, Screen
 from textual.widgets import Button, Footer, Input, Label, ProgressBar, Static
 
 from compiler.base.choices import COST_TERMS
+from compiler.base.progress import Progress
 from compiler.execution.allocation import Allocation
+from compiler.execution.runlog import RunStart
 from compiler.execution.session import Session
 from compiler.execution.team import reweighted_costs
 
 TERMS: tuple[str, ...] = COST_TERMS
+Job = Callable[[Progress], RunStart]
+"""Compile a spec and open its run (in a thread worker); raises a user-facing error."""
 
 
 class CompileScreen(Screen[None]):
@@ -35,9 +39,30 @@ class CompileScreen(Screen[None]):
     CompileScreen ProgressBar { margin: 1 0; }
     """
 
-    def __init__(self, target: str) -> None:
+    def __init__(self, target: str, job: Job, begin: Callable[[RunStart], None]) -> None:
         super().__init__()
         self.target = target
+        self.job = job
+        self.begin = begin
+        """What the app does with the run once the spec is compiled and the run opened."""
+
+    def on_mount(self) -> None:
+        self._compile()
+
+    @work(thread=True, exclusive=True, group="compile")
+    def _compile(self) -> None:
+        def progress(stage: str, done: int, total: int) -> None:
+            self.app.call_from_thread(self.progress, stage, done, total)
+
+        try:
+            start = self.job(progress)
+        except Exception as error:  # a user-facing error from the compiler or the log
+            message = str(error)
+            if ": error: " not in message.split("\n")[0]:
+                message = f"rolecast: error: {message}"
+            self.app.call_from_thread(self.app.exit, None, 1, message)
+            return
+        self.app.call_from_thread(self.begin, start)
 
     def compose(self) -> ComposeResult:
         with Vertical():

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Mapping
 
-from compiler.execution import clockwork, transitions
+from compiler.execution import actions, clockwork, transitions
 from compiler.execution.allocation import Allocation, Replan, ReplanRequest
 from compiler.execution.events import (
     ActionError,
@@ -30,7 +30,7 @@ from compiler.execution.events import (
 )
 from compiler.execution.fatigue_track import FatigueTracker
 from compiler.execution.structure import TaskStructure
-from compiler.execution.team import Weights, betas_of, reweighted_costs, team_of
+from compiler.execution.team import Weights, betas_of, team_of
 from compiler.plan.graph import graph_of
 from compiler.plan.model import Plan
 from compiler.solve.problem import Pin
@@ -184,7 +184,8 @@ class Session:
             self._next = clockwork.next_event(self)
         return self._next
 
-    def _emit(self, event: Event) -> Event:
+    def emit(self, event: Event) -> Event:
+        """Log an event, then apply it (the log never lags the state)."""
         event = {"n": len(self.events), **{k: v for k, v in event.items() if k != "n"}}
         if self.log is not None:
             self.log.append(event)
@@ -224,7 +225,7 @@ class Session:
         event = self.peek()
         if event is None:
             return None
-        return self._emit(event)
+        return self.emit(event)
 
     def advance_to(self, t: float, *, until_replan: bool = False) -> list[Event]:
         """Apply every event due by `t` and move the clock there.
@@ -239,7 +240,7 @@ class Session:
             event = self.peek()
             if event is None or event["t"] > t:
                 break
-            applied.append(self._emit(event))
+            applied.append(self.emit(event))
         if not self.finished:
             self.now = max(self.now, t)
         return applied
@@ -260,7 +261,7 @@ class Session:
         self.advance_to(self.now, until_replan=True)
         if self.finished or self.replan_pending is not None or self.now <= self.clock + 1e-9:
             return None
-        return self._emit({"t": self.now, "type": "stop"})
+        return self.emit({"t": self.now, "type": "stop"})
 
     def run_to_end(self, limit: int = 1_000_000) -> None:
         """Run with the simulated worker until the end or until a person is needed."""
@@ -268,77 +269,23 @@ class Session:
             if self.step() is None:
                 return
 
-    # -- a person's actions ---------------------------------------------------------------------
+    # -- a person's actions (compiler.execution.actions) ---------------------------------------
 
     def acknowledge(self, task: str | None = None) -> Event:
         """The worker's gesture: ends a task that waits for one (or a worker's running task)."""
-        self.advance_to(self.now)
-        if task is None:
-            waiting = self.pending_acks()
-            if waiting:
-                task = waiting[0][0]
-            else:
-                running = [t for t, r in self.runs.items() if r.status is Status.RUNNING
-                           and self.plan.agent(r.agent).is_human]
-                blocked = [t for t, r in self.runs.items() if r.blocked]
-                if not running and not blocked:
-                    raise ActionError("no task waits for a gesture")
-                task = (running or blocked)[0]
-        run = self.runs.get(task)
-        if run is None:
-            raise ActionError(f"{task} is not in the plan being run")
-        if run.blocked:
-            event = self._emit({"t": self.now, "type": "accept", "task": task, "by": "manual"})
-        elif run.status is Status.AWAITING and self.gesture_by[task] is not None:
-            event = self._emit({"t": self.now, "type": "ack", "task": task, "by": "manual"})
-        elif run.status is Status.RUNNING and self.plan.agent(run.agent).is_human:
-            event = self._emit({"t": self.now, "type": "ack", "task": task, "by": "manual"})
-        else:
-            raise ActionError(f"{task} does not wait for a gesture ({run.status.value})")
-        self.advance_to(self.now)
-        return event
+        return actions.acknowledge(self, task)
 
     def reject(self, task: str | None = None) -> Event:
         """The worker declines a task of theirs: replan the rest with it forbidden to them."""
-        self.advance_to(self.now)
-        if task is None:
-            workers = [a.name for a in self.plan.agents if a.is_human]
-            mine = [self.current(a) for a in workers] + [self.upcoming(a) for a in workers]
-            found = [t for t in mine if t is not None]
-            if not found:
-                raise ActionError("no worker has a task to decline")
-            task = found[0]
-        run = self.runs.get(task)
-        if run is None or run.status is Status.DONE:
-            raise ActionError(f"{task} is not a task still to do")
-        if not self.plan.agent(run.agent).is_human:
-            raise ActionError(f"{task} is {run.agent}'s, a robot's: only a worker declines")
-        if self.replan_pending is not None:
-            raise ActionError("a replan is already under way")
-        event = self._emit({"t": self.now, "type": "reject", "task": task, "agent": run.agent,
-                            "by": "manual"})
-        self.advance_to(self.now)  # the replan and whatever it lets start, at once
-        return event
+        return actions.reject(self, task)
 
     def what_if(self, weights: Mapping[str, Mapping[str, float]]) -> Allocation | None:
         """The rest of the plan with other betas (eq. 7), without changing anything yet."""
-        if self.replan is None:
-            return None
-        merged = {**self.weights, **{a: dict(w) for a, w in weights.items()}}
-        return self.replan(self.replan_request(reweighted_costs(self.plan, merged)))
+        return actions.what_if(self, weights)
 
     def adopt(self, allocation: Allocation, weights: Mapping[str, Mapping[str, float]]) -> Event:
         """Run the what-if's answer from now on (logged whole, like any replan)."""
-        self.advance_to(self.now)
-        if self.finished:
-            raise ActionError("the run is over")
-        for task, run in self.runs.items():
-            placed = allocation.tasks.get(task)
-            if run.status is not Status.PENDING and (placed is None or placed[0] != run.agent):
-                raise ActionError(f"the run has moved on ({task} has started): solve again")
-        return self._emit({"t": self.now, "type": "replan", "reason": "what-if",
-                           "weights": {a: dict(w) for a, w in weights.items()},
-                           **allocation.to_event()})
+        return actions.adopt(self, allocation, weights)
 
 
 __all__ = [
