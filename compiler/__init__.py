@@ -13,8 +13,7 @@ from __future__ import annotations
 from importlib import import_module
 from typing import TYPE_CHECKING, Any
 
-__version__ = "0.1.0"
-"""The one version (pyproject.toml reads it from here)."""
+from compiler.base.version import __version__
 
 _EXPORTS = {
     "AndOrGraph": "compiler.andor.graph",

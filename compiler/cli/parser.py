@@ -11,9 +11,9 @@ import argparse
 import sys
 from typing import Any, NoReturn
 
-from compiler import __version__
 from compiler.base.choices import SOLVERS
 from compiler.base.defaults import BODY_HEIGHT, BODY_MASS, ExitCode
+from compiler.base.version import __version__
 from compiler.cli.compile_commands import cmd_compile, cmd_costs
 from compiler.cli.plan_commands import cmd_run, cmd_schema, cmd_verify
 from compiler.cli.spec_commands import cmd_check, cmd_fmt, cmd_graph

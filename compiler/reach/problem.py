@@ -17,10 +17,10 @@ from typing import Any
 
 import numpy as np
 
-from compiler import __version__
 from compiler.base import defaults
 from compiler.base.choices import AgentKind
 from compiler.base.models import Model
+from compiler.base.version import __version__
 from compiler.bodies.agents import LoadedAgent
 from compiler.bodies.ik_settings import LoopSettings, Tolerances
 from compiler.bodies.kinematics import rotation, transform
