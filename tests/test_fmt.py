@@ -14,7 +14,7 @@ from compiler.language.fmt import format_text
 
 ROOT = Path(__file__).resolve().parents[1]
 SHIPPED = sorted([*ROOT.glob("specs/*.asm"), *ROOT.glob("examples/*.asm")])
-CONTRACT = ROOT.parent / "shared" / "design" / "language.md"
+REFERENCE = ROOT / "docs" / "language.md"
 
 
 _NOT_MEANING = {"span", "spans", "path", "sha256", "files", "part_span", "child_spans"}
@@ -66,11 +66,10 @@ def test_formatting_keeps_the_spec(path: Path, tmp_path: Path) -> None:
         assert _strip(load_spec(copy).model_dump()) == _strip(original.model_dump())
 
 
-def test_the_contract_example_is_already_canonical() -> None:
-    """The whole spec of the language contract is written exactly as fmt writes it."""
-    if not CONTRACT.is_file():
-        pytest.skip("the contract (../shared/design/language.md) is not beside the checkout")
-    block = CONTRACT.read_text(encoding="utf-8").split("```\n", 2)[1]
+def test_the_reference_example_is_already_canonical() -> None:
+    """The whole spec of docs/language.md is written exactly as fmt writes it, and is the
+    shipped example."""
+    block = REFERENCE.read_text(encoding="utf-8").split("```asm\n", 1)[1].split("```\n", 1)[0]
     assert block.startswith("# The corner-joint frame")
     assert fmt(block) == block
     assert (ROOT / "examples" / "aluminium_frame.asm").read_text(encoding="utf-8") == block

@@ -1,7 +1,7 @@
 """The cost table: c(w, task) of eq. (7) with every number that explains it.
 
-This is the data the cost stage produces, the solver minimises and the plan file keeps (the shape of
-`costs` in ../shared/design/plan.md). An infinite cost is `total = None` with a `reason`; it is
+This is the data the cost stage produces, the solver minimises and the plan file keeps (the shape
+of a task's `costs` in docs/plan.md). An infinite cost is `total = None` with a `reason`; it is
 never a large number, so no later stage can mistake "impossible" for "expensive".
 """
 
