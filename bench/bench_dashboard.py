@@ -44,7 +44,7 @@ def big_plan(where: Path, tasks: int, agents: int = 4) -> Path:
     sys.path.insert(0, str(ROOT))
     from bench.instances import spec_for, with_tasks
     from compiler.plan import build_plan
-    from compiler.solve import solve
+    from compiler.solve.api import solve
 
     instance = with_tasks(tasks, agents, seed=1)
     solution = solve(instance.graph, instance.costs, time_limit=20.0)

@@ -19,7 +19,8 @@ import json
 import time
 
 from bench.brandimarte import fjsp_instance
-from compiler.solve import cpsat, solve
+from compiler.solve import cpsat
+from compiler.solve.api import solve
 
 _SET_TIMES, _RESTARTS = cpsat._SET_TIMES, cpsat._RESTARTS
 LEGACY_PASSES: tuple[tuple[bool, bool, dict[str, object]], ...] = (

@@ -22,7 +22,8 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from bench.instances import Instance, sized, with_tasks
-from compiler.solve import Solution, solve
+from compiler.solve.api import solve
+from compiler.solve.solution import Solution
 
 
 @dataclass

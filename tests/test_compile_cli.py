@@ -229,7 +229,7 @@ def test_a_plan_not_proven_optimal_says_why(tmp_path: Path, cache: Path) -> None
     from compiler.language.spec import Settings
     from compiler.plan import build_plan
     from compiler.report.tables import solver_summary
-    from compiler.solve import solve
+    from compiler.solve.api import solve
 
     instance = generate(Params(parts=3, agents=2, rotations=1, seed=4))
 

@@ -130,7 +130,7 @@ def test_a_solve_that_does_not_settle_says_so_in_the_plan() -> None:
     from compiler.cost.table import CostTable
     from compiler.language.spec import Settings
     from compiler.plan import build_plan
-    from compiler.solve import solve
+    from compiler.solve.api import solve
 
     instance = generate(Params(parts=3, agents=2, rotations=1, seed=4))
 

@@ -33,7 +33,7 @@ from compiler.execution.start import read_plan_to_run
 from compiler.plan import PlanFileError, build_plan, read_plan
 from compiler.plan.model import Plan
 from compiler.plan.verify import verify_plan
-from compiler.solve import solve
+from compiler.solve.api import solve
 
 FUZZ = settings(
     derandomize=True,

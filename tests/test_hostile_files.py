@@ -81,7 +81,8 @@ def test_a_pickle_planted_where_lark_caches_its_tables_is_never_loaded(tmp_path:
 def test_the_shipped_parse_tables_are_this_grammars() -> None:
     """Edit grammar.lark, then run `python -m compiler.language.parse_tables` (else parsing is
     slower)."""
-    from compiler.language import _parse_tables, parse_tables  # type: ignore[attr-defined]
+    from compiler import _parse_tables  # type: ignore[attr-defined]
+    from compiler.language import parse_tables
 
     assert _parse_tables.FINGERPRINT == parse_tables.fingerprint(parse_tables.grammar()), (
         "grammar.lark (or lark) changed: run `.venv/bin/python -m compiler.language.parse_tables`")

@@ -20,7 +20,7 @@ import pytest
 from bench.instances import paper_frame, sized, spec_for
 from compiler.plan import Plan, PlanFileError, build_plan, read_plan
 from compiler.plan.verify import verify_plan
-from compiler.solve import solve
+from compiler.solve.api import solve
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "examples" / "aluminium_frame.asm"

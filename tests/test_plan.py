@@ -10,7 +10,7 @@ import pytest
 
 from bench.instances import Params, generate, paper_frame, spec_for
 from compiler.plan import Plan, PlanFileError, build_plan, plan_json_schema, read_plan, write_plan
-from compiler.solve import solve
+from compiler.solve.api import solve
 
 
 @pytest.fixture(scope="module")

@@ -28,9 +28,11 @@ from compiler.cost.table import AgentTaskCost, CostTable
 from compiler.language.spec import Settings
 from compiler.plan import build_plan
 from compiler.plan.verify import verify_plan
-from compiler.solve import NoFeasiblePlan, Recost, SearchLimit, Solution, solve
+from compiler.solve.api import solve
 from compiler.solve.dp import run_dp
+from compiler.solve.errors import NoFeasiblePlan, SearchLimit
 from compiler.solve.problem import build_problem, min_cost_assignment
+from compiler.solve.solution import Recost, Solution
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -178,7 +180,7 @@ def test_same_instance_same_plan() -> None:
 def test_same_plan_across_processes() -> None:
     """String hashing differs between processes; the plan must not."""
     script = (
-        "from bench.instances import sized; from compiler.solve import solve; import json;"
+        "from bench.instances import sized; from compiler.solve.api import solve; import json;"
         "i = sized(60, 6, seed=5, agent_types=6); s = solve(i.graph, i.costs, time_limit=20);"
         "print(json.dumps(s.model_dump(exclude={'wall_s'}), sort_keys=True))"
     )

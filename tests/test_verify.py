@@ -12,7 +12,7 @@ import pytest
 from bench.instances import Instance, Params, generate, paper_frame, sized, spec_for
 from compiler.plan import Plan, build_plan
 from compiler.plan.verify import verify_plan
-from compiler.solve import solve
+from compiler.solve.api import solve
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -159,3 +159,4 @@ def load_json(text: str | bytes) -> Any:
         raise JSONError(f"not UTF-8 text (byte {error.start})") from None
     except ValueError as error:
         raise JSONError(str(error)) from None
+

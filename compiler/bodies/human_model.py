@@ -208,12 +208,7 @@ class Dimensions:
         xiphoid = omphalion + length_fraction("mid_trunk") * h
         upper_arm = length_fraction("upper_arm") * h
         return Dimensions(
-            height=h,
-            ankle=ankle,
-            knee=knee,
-            hip=hip,
-            omphalion=omphalion,
-            xiphoid=xiphoid,
+            height=h, ankle=ankle, knee=knee, hip=hip, omphalion=omphalion, xiphoid=xiphoid,
             suprasternale=xiphoid + length_fraction("upper_trunk") * h,
             shoulder=WINTER_FRACTIONS["elbow height"] * h + upper_arm,
             c7=h - length_fraction("head_c7") * h,

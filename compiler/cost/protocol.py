@@ -14,19 +14,7 @@ from typing import Protocol
 import numpy as np
 
 from compiler.language.spec import Vec3
-
-
-class PoseAnswer(Protocol):
-    """What the dexterity stage found for one TCP at one pose."""
-
-    @property
-    def R(self) -> int: ...
-
-    @property
-    def N(self) -> int: ...
-
-    @property
-    def reachable(self) -> bool: ...
+from compiler.reach.problem import TcpReach
 
 
 class Kinematics(Protocol):
@@ -40,7 +28,7 @@ class Kinematics(Protocol):
         """'left' or 'right' for a human's TCP, None for a robot's."""
         ...
 
-    def pose_reach(self, agent: str, pose: str, tcp: str) -> PoseAnswer:
+    def pose_reach(self, agent: str, pose: str, tcp: str) -> TcpReach:
         """R and N of eq. (2) at a spec pose for one TCP."""
         ...
 

@@ -117,15 +117,8 @@ class AgentTaskCost(_Model):
         dexterity: float | None = None,
         effort: float | None = None,
     ) -> AgentTaskCost:
-        return AgentTaskCost(
-            total=None,
-            complexity=complexity,
-            dexterity=dexterity,
-            effort=effort,
-            reason=reason,
-            duration=duration,
-            steps=steps or [],
-        )
+        return AgentTaskCost(total=None, complexity=complexity, dexterity=dexterity,
+                             effort=effort, reason=reason, duration=duration, steps=steps or [])
 
 
 class CostTable(_Model):

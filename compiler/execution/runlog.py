@@ -31,6 +31,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO, Any
 
+from compiler.base.formats import FormatError, VersionedJSON
 from compiler.base.safe_read import LOG_LIMIT, JSONError, ReadError, load_json, read_bytes
 from compiler.execution.allocation import Replan
 from compiler.execution.events import Event, ReplayError, WorkerSim
@@ -39,6 +40,10 @@ from compiler.plan.model import Plan
 
 LOG_FORMAT = "rolecast-run-log"
 LOG_VERSION = 1
+LOG_FILE = VersionedJSON(
+    LOG_FORMAT, LOG_VERSION, not_json="not a rolecast run log (header: {error})",
+    not_this=f"not a rolecast run log (no '{LOG_FORMAT}' header)",
+    other_version=f"run log version {{found!r}}; this rolecast reads {LOG_VERSION}")
 
 
 class RunLogError(Exception):
@@ -173,16 +178,9 @@ def parse_log(raw: bytes, path: str | os.PathLike[str]) -> LogContents:
     if newline < 0:
         raise RunLogError(f"{path}: not a rolecast run log (no complete header line)")
     try:
-        header = load_json(raw[:newline])
-    except JSONError as error:
-        raise RunLogError(f"{path}: not a rolecast run log (header: {error})") from None
-    if not isinstance(header, dict) or header.get("format") != LOG_FORMAT:
-        raise RunLogError(f"{path}: not a rolecast run log (no '{LOG_FORMAT}' header)")
-    version = header.get("version")
-    if type(version) is not int or version != LOG_VERSION:
-        raise RunLogError(
-            f"{path}: run log version {version!r}; this rolecast reads {LOG_VERSION}"
-        )
+        header = LOG_FILE.load(raw[:newline])
+    except FormatError as error:
+        raise RunLogError(f"{path}: {error}") from None
     events: list[Event] = []
     offset = valid = newline + 1
     line_no = 1

@@ -127,14 +127,16 @@ def _chain(tree: Tree) -> str:
     return ", ".join(uses)
 
 
+_QUANTITY_SETTINGS = {"radius": "reach radius", "time_limit": "time limit", "samples": "samples",
+                      "step": "step", "seed": "seed"}
+"""The settings whose value is a quantity, by grammar rule, as they are written."""
+
+
 def _setting(s: Tree) -> str:
     tokens, trees = _k(s.children), _t(s.children)
-    if s.data == "radius":
-        return f"reach radius {_quantity(trees[0])}"
-    if s.data == "time_limit":
-        return f"time limit {_quantity(trees[0])}"
-    if s.data in ("samples", "step", "seed"):
-        return f"{s.data} {_quantity(trees[0])}"
+    written = _QUANTITY_SETTINGS.get(s.data)
+    if written is not None:
+        return f"{written} {_quantity(trees[0])}"
     if s.data == "objective_more":
         return str(tokens[0])
     if s.data == "unknown_setting":

@@ -150,11 +150,7 @@ class SpecLowering(Lowering):
             path=main.display,
             sha256=digest.hexdigest(),
             files=tuple(m.display for m in reversed(self.modules)),
-            poses=poses,
-            parts=parts,
-            types=types,
-            agents=agents,
-            assembly=assembly,
+            poses=poses, parts=parts, types=types, agents=agents, assembly=assembly,
             settings=settings,
             warnings=tuple(
                 SpecWarning(span=d.span, message=d.message, hints=d.hints)

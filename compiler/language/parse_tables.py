@@ -5,8 +5,8 @@ Lark's own answer, `cache=True`, keeps them as a pickle under the shared tempora
 a name anyone can predict, and unpickles it before any check: a file planted there by another
 user runs its code in every command that parses. Here the tables are built by
 `python -m compiler.language.parse_tables` (run it after editing grammar.lark) into
-`compiler/language/_parse_tables.py`, a module of literals installed with the package, as
-trusted as the code beside it. Nothing is written at run time, and nothing outside the package
+`compiler/_parse_tables.py`, a module of literals installed with the package, as trusted as the
+code beside it. Nothing is written at run time, and nothing outside the package
 is read.
 
 The module records the hash of the grammar and the lark version it was built from; when either
@@ -41,7 +41,8 @@ OPTIONS: dict[str, Any] = {
 
 WORD = re.compile(r"[A-Za-z0-9_]+")
 """A word of the language: a keyword terminal is one (the lexer callback applies to those)."""
-GENERATED = Path(__file__).with_name("_parse_tables.py")
+GENERATED = Path(__file__).resolve().parent.parent / "_parse_tables.py"
+"""compiler/_parse_tables.py: generated data, at the package's root (no stage, no layer)."""
 Callback = Callable[[Token], Token]
 
 
@@ -75,7 +76,7 @@ def load(make_callback: Callable[[], Callback]) -> Lark:
     """
     text = grammar()
     try:
-        tables: Any = importlib.import_module("compiler.language._parse_tables")
+        tables: Any = importlib.import_module("compiler._parse_tables")
     except ImportError:
         tables = None
     if tables is not None and getattr(tables, "FINGERPRINT", None) == fingerprint(text):

@@ -70,13 +70,19 @@ def compare_costs(plan: Plan, table: CostTable) -> list[Violation]:
     return out
 
 
+def _only_in_one(kind: str, what: str, mine: Iterable[str], theirs: Iterable[str]
+                 ) -> list[Violation]:
+    """A name the plan has and the spec lacks, or the other way round."""
+    mine, theirs = set(mine), set(theirs)
+    return [Violation(kind, f"{what} '{name}' is only in "
+                      + ("the plan" if name in mine else "the spec"))
+            for name in sorted(mine ^ theirs)]
+
+
 def _team_and_graph(plan: Plan, analysis: Analysis) -> list[Violation]:
-    out: list[Violation] = []
     spec, graph = analysis.spec, analysis.graph
     mine = {a.name: a for a in plan.agents}
-    for name in sorted(set(mine) ^ set(spec.agents)):
-        where = "the plan" if name in mine else "the spec"
-        out.append(Violation("spec-team", f"agent '{name}' is only in {where}"))
+    out = _only_in_one("spec-team", "agent", mine, spec.agents)
     for name in sorted(set(mine) & set(spec.agents)):
         agent, declared = mine[name], spec.agents[name]
         if (agent.kind, sorted(agent.skills)) != (declared.kind, sorted(declared.skills)):
@@ -88,9 +94,7 @@ def _team_and_graph(plan: Plan, analysis: Analysis) -> list[Violation]:
             out.append(Violation("spec-team", f"agent '{name}' has other weights in the plan "
                                  "than in the spec"))
     arcs = {h.name: h for h in plan.hyperarcs}
-    for name in sorted(set(arcs) ^ set(graph.hyperarcs)):
-        where = "the plan" if name in arcs else "the spec"
-        out.append(Violation("spec-graph", f"hyperarc '{name}' is only in {where}"))
+    out.extend(_only_in_one("spec-graph", "hyperarc", arcs, graph.hyperarcs))
     for name in sorted(set(arcs) & set(graph.hyperarcs)):
         arc, built = arcs[name], graph.hyperarcs[name]
         stages = [[list(g) for g in stage] for stage in built.stages]

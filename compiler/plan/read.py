@@ -14,7 +14,8 @@ from typing import Any
 from pydantic import ValidationError
 
 from compiler.base.atomic import write_text_atomic
-from compiler.base.safe_read import PLAN_LIMIT, JSONError, ReadError, load_json, read_bytes
+from compiler.base.formats import FormatError, VersionedJSON
+from compiler.base.safe_read import PLAN_LIMIT, ReadError, read_bytes
 from compiler.plan.model import FORMAT, VERSION, Plan, PlanFileError
 
 
@@ -32,20 +33,15 @@ def read_plan_json(path: str | Path) -> dict[str, Any]:
     except ReadError as error:
         raise PlanFileError(f"{where}: cannot read the plan file: {error.reason}") from None
     try:
-        data: Any = load_json(raw)
-    except JSONError as error:
-        raise PlanFileError(f"{where}: not a plan file: not JSON ({error})") from None
-    if not isinstance(data, dict) or data.get("format") != FORMAT:
-        raise PlanFileError(f"{where}: not a rolecast plan (no \"format\": \"{FORMAT}\")")
-    version = data.get("version")
-    # `True == 1` in Python, and pydantic's Literal[1] takes it: the type is checked here.
-    if type(version) is not int or version != VERSION:
-        raise PlanFileError(
-            f"{where}: a rolecast plan of version {version!r}; "
-            f"this rolecast reads version {VERSION}"
-        )
-    return data
+        return PLAN_FILE.load(raw)
+    except FormatError as error:
+        raise PlanFileError(f"{where}: {error}") from None
 
+
+PLAN_FILE = VersionedJSON(
+    FORMAT, VERSION, not_json="not a plan file: not JSON ({error})",
+    not_this=f'not a rolecast plan (no "format": "{FORMAT}")',
+    other_version=f"a rolecast plan of version {{found!r}}; this rolecast reads version {VERSION}")
 
 _LISTS = {"tasks": "task", "hyperarcs": "hyperarc", "agents": "agent", "nodes": "node"}
 

@@ -8,6 +8,7 @@ from __future__ import annotations
 import math
 
 from compiler.base.defaults import MAX_SEED, MAX_WORKERS
+from compiler.cost.table import AgentTaskCost
 from compiler.plan.model import Plan
 from compiler.plan.violation import Violation
 
@@ -172,26 +173,23 @@ def numbers(plan: Plan) -> list[Violation]:
 def cost_terms(plan: Plan) -> list[Violation]:
     """A total is its weighted terms (plan.md: `complexity + dexterity + effort`); an infinite
     one (null) says why, and a finite one has every term."""
-    out: list[Violation] = []
-    for task in plan.tasks:
-        for agent, entry in task.costs.items():
-            at = f"task '{task.name}', cost for '{agent}'"
-            terms = (entry.complexity, entry.dexterity, entry.effort)
-            if entry.total is None:
-                if not entry.reason:
-                    out.append(Violation("cost-terms", f"{at}: infinite (null) without a "
-                                         "reason"))
-                continue
-            if any(t is None for t in terms):
-                out.append(Violation("cost-terms", f"{at}: a total of {entry.total:g} with an "
-                                     "infinite (null) term"))
-                continue
-            own = math.fsum(t for t in terms if t is not None)
-            if not math.isfinite(own) or abs(own - entry.total) > COST_EPS * max(1.0, abs(own)):
-                out.append(Violation("cost-terms", f"{at}: the total {entry.total:.6g} is not "
-                                     f"its weighted terms (complexity + dexterity + effort = "
-                                     f"{own:.6g})"))
-    return out
+    return [Violation("cost-terms", f"task '{task.name}', cost for '{agent}': {problem}")
+            for task in plan.tasks for agent, entry in task.costs.items()
+            if (problem := _terms_problem(entry)) is not None]
+
+
+def _terms_problem(entry: AgentTaskCost) -> str | None:
+    """What is wrong with one cost's terms, in words (None: nothing)."""
+    terms = (entry.complexity, entry.dexterity, entry.effort)
+    if entry.total is None:
+        return None if entry.reason else "infinite (null) without a reason"
+    if any(t is None for t in terms):
+        return f"a total of {entry.total:g} with an infinite (null) term"
+    own = math.fsum(t for t in terms if t is not None)
+    if not math.isfinite(own) or abs(own - entry.total) > COST_EPS * max(1.0, abs(own)):
+        return (f"the total {entry.total:.6g} is not its weighted terms (complexity + dexterity "
+                f"+ effort = {own:.6g})")
+    return None
 
 
 def solver_settings(plan: Plan) -> list[Violation]:

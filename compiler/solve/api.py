@@ -24,7 +24,6 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Iterable, Mapping, Sequence
-from typing import Protocol
 
 from compiler.andor.graph import AndOrGraph
 from compiler.base import defaults
@@ -32,6 +31,7 @@ from compiler.base.choices import OBJECTIVES, SOLVERS, Objective, PlanStatus, So
 from compiler.base.diagnostics import Diagnostic
 from compiler.base.levels import ObjectiveLevel
 from compiler.cost.table import CostTable
+from compiler.language.spec import Settings
 from compiler.solve.astar import solve_astar
 from compiler.solve.cpsat import solve_cpsat
 from compiler.solve.dp import DPResult, explain, run_dp
@@ -41,29 +41,10 @@ from compiler.solve.raw import RawSolution
 from compiler.solve.solution import Assignment, Recost, Solution
 
 
-class SettingsLike(Protocol):
-    """What solve() reads from spec.Settings (any object with these attributes will do)."""
-
-    @property
-    def objective(self) -> Sequence[str]: ...
-
-    @property
-    def solver(self) -> str: ...
-
-    @property
-    def fatigue(self) -> str: ...
-
-    @property
-    def time_limit(self) -> float: ...
-
-    @property
-    def seed(self) -> int: ...
-
-
 def solve(
     graph: AndOrGraph,
     costs: CostTable,
-    settings: SettingsLike | None = None,
+    settings: Settings | None = None,
     *,
     objective: Sequence[Objective] | None = None,
     solver: SolverName | None = None,
