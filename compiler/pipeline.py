@@ -11,6 +11,7 @@ import os
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 
+from compiler.base.choices import SolverName
 from compiler.cost.accumulated import recost as recost_along
 from compiler.cost.analysis import Analysis, Progress, analyse
 from compiler.cost.table import CostTable
@@ -48,7 +49,7 @@ def _recost(analysis: Analysis) -> Recost | None:
 def solve_analysis(
     analysis: Analysis,
     *,
-    solver: str | None = None,
+    solver: SolverName | None = None,
     time_limit: float | None = None,
     pinned: Mapping[str, Pin] | None = None,
     forbidden: Iterable[tuple[str, str]] | None = None,
@@ -56,13 +57,11 @@ def solve_analysis(
     costs: CostTable | None = None,
 ) -> Solution:
     """The allocation and schedule of an analysed spec (CP-SAT unless told otherwise)."""
-    chosen_solver = solver or analysis.spec.settings.solver
-    assert chosen_solver in ("cpsat", "astar")
     return solve(
         analysis.graph,
         costs or analysis.costs,
         analysis.spec.settings,
-        solver=chosen_solver,  # type: ignore[arg-type]
+        solver=solver or analysis.spec.settings.solver,
         time_limit=time_limit,
         pinned=pinned,
         forbidden=forbidden,
@@ -76,7 +75,7 @@ def compile_spec(
     *,
     workers: int | None = None,
     use_cache: bool = True,
-    solver: str | None = None,
+    solver: SolverName | None = None,
     time_limit: float | None = None,
     progress: Progress | None = None,
     include: Iterable[str | os.PathLike[str]] = (),
