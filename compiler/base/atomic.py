@@ -113,8 +113,14 @@ def write_bytes_atomic(path: str | os.PathLike[str], data: bytes) -> None:
         if isinstance(error, OSError):
             raise WriteError(path, _reason(error)) from None
         raise
+    fsync_directory(target.parent)
+
+
+def fsync_directory(directory: Path) -> None:
+    """Make a new or renamed file's directory entry durable too (a no-op where that is not
+    possible)."""
     try:
-        dir_fd = os.open(target.parent, os.O_RDONLY)
+        dir_fd = os.open(directory, os.O_RDONLY)
     except OSError:
         return
     try:

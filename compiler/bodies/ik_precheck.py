@@ -64,7 +64,7 @@ def periodic_joints(chain: Chain, lower: np.ndarray | None = None,
     """Which joints of the chain are revolute with a range of a whole turn or more.
 
     Such a joint reaches every angle, the UR5's six (+-2 pi) and a continuous joint's
-    (compiler.bodies.kinematics.CONTINUOUS_RANGE) twice over: q and q +- 2 pi are one posture.
+    (compiler.bodies.urdf.CONTINUOUS_RANGE) twice over: q and q +- 2 pi are one posture.
     """
     low = chain.lower if lower is None else lower
     high = chain.upper if upper is None else upper

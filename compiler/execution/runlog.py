@@ -31,6 +31,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO, Any
 
+from compiler.base.atomic import fsync_directory
 from compiler.base.formats import FormatError, VersionedJSON
 from compiler.base.safe_read import LOG_LIMIT, JSONError, ReadError, load_json, read_bytes
 from compiler.execution.allocation import Replan
@@ -281,7 +282,7 @@ class RunLog:
             raise LogExists(_exists_message(target))
         log = cls(target, handle)
         log._write(_encode({"format": LOG_FORMAT, "version": LOG_VERSION, **header}))
-        _fsync_dir(target.parent)
+        fsync_directory(target.parent)
         return log
 
     @classmethod
@@ -313,20 +314,6 @@ class RunLog:
     def close(self) -> None:
         if not self._file.closed:
             self._file.close()
-
-
-def _fsync_dir(directory: Path) -> None:
-    """Make the new file's directory entry durable too (a no-op where that is not possible)."""
-    try:
-        fd = os.open(directory, os.O_RDONLY)
-    except OSError:
-        return
-    try:
-        os.fsync(fd)
-    except OSError:
-        pass
-    finally:
-        os.close(fd)
 
 
 @dataclass

@@ -196,7 +196,7 @@ def read_spec(
     `-` is standard input, named `<stdin>` in diagnostics and in the plan; its imports are found
     from the current folder. Imports are read only from the spec's folder and below, the shipped
     specs, and the folders in `include` (the command line's --include), after every symbolic
-    link is resolved. Most callers want compiler.andor.load_spec, which checks the graph.
+    link is resolved. Most callers want compiler.andor.load.load_spec, which checks the graph.
     """
     errors = Collector()
     display = os.fspath(path)

@@ -2,13 +2,12 @@
 
 Section III.B of the paper: computing reachability "is considerably expensive and the best
 approach would be to compute the map offline once, then save the values for future use". An entry
-is one JSON file named by the hash of everything that changes its answer (compiler/dexterity.py
+is one JSON file named by the hash of everything that changes its answer (compiler/reach/problem.py
 builds the key). A file that cannot be read, parsed or matched to its key is a miss: it is rebuilt
 and replaced, never trusted and never fatal; an entry is read as any input is
 (compiler.base.safe_read: a regular file of bounded size), so a FIFO or a link to /dev/zero planted
-in its place costs a recomputation, never a hang. Writes go to a temporary file in the same
-directory and are renamed over the entry, so a killed process leaves either the old entry or the
-new one.
+in its place costs a recomputation, never a hang. Entries are written atomically
+(compiler.base.atomic), so a killed process leaves either the old entry or the new one.
 """
 
 from __future__ import annotations
@@ -16,12 +15,12 @@ from __future__ import annotations
 import contextlib
 import json
 import os
-import tempfile
 from pathlib import Path
 from typing import Any
 
 import platformdirs
 
+from compiler.base.atomic import write_text_atomic
 from compiler.base.safe_read import CACHE_LIMIT, JSONError, ReadError, load_json, read_bytes
 
 ENV_DIR = "ROLECAST_CACHE_DIR"
@@ -62,24 +61,15 @@ class ReachCache:
         return value
 
     def put(self, key: str, value: dict[str, Any]) -> bool:
-        """Store atomically; False (and nothing raised) when the directory is not writable."""
+        """Store atomically (compiler.base.atomic); False (and nothing raised) when the
+        directory is not writable."""
         text = json.dumps({"format": FORMAT, "key": key, "value": value}, sort_keys=True)
-        temporary: str | None = None
         try:
             # Owner-only: what another user could put here would be read as our results.
             self.directory.mkdir(mode=0o700, parents=True, exist_ok=True)
-            handle, temporary = tempfile.mkstemp(prefix=".tmp-", suffix=".json",
-                                                 dir=self.directory)
-            with os.fdopen(handle, "w", encoding="utf-8") as stream:
-                stream.write(text)
-                stream.flush()
-                os.fsync(stream.fileno())
-            os.replace(temporary, self.path(key))
+            write_text_atomic(self.path(key), text)
             return True
-        except OSError:
-            if temporary is not None:
-                with contextlib.suppress(OSError):
-                    os.unlink(temporary)
+        except OSError:  # WriteError, or a directory that cannot be made
             return False
 
     def clear(self) -> int:
@@ -91,7 +81,7 @@ class ReachCache:
             with contextlib.suppress(OSError):
                 file.unlink()
                 removed += not file.name.startswith(".tmp-")
-        for file in self.directory.glob(".tmp-*"):
+        for file in [*self.directory.glob(".tmp-*"), *self.directory.glob(".*.json.*.tmp")]:
             with contextlib.suppress(OSError):
                 file.unlink()
         return removed

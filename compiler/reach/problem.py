@@ -48,7 +48,7 @@ class ReachProblem:
     pose: str
     kind: AgentKind
     urdf: str
-    """The URDF text (compiler.bodies.kinematics.read_urdf reads a file; the human model generates
+    """The URDF text (compiler.bodies.urdf.read_urdf reads a file; the human model generates
     it)."""
     base: Placement
     position: Vec3
