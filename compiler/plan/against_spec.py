@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING
 
 from compiler.cost.table import AgentTaskCost, CostTable
 from compiler.plan.model import Plan
-from compiler.plan.verify import Violation
+from compiler.plan.violation import Violation
 
 if TYPE_CHECKING:
     from compiler.cost.analysis import Analysis

@@ -31,7 +31,7 @@ import pinocchio as pin
 
 from compiler.cost.table import AgentTaskCost, StepCost
 from compiler.plan.model import Plan, PlanAgent, PlanPose
-from compiler.plan.verify import Violation
+from compiler.plan.violation import Violation
 
 POSITION_TOL = 1e-3 + 1e-6
 """m: the IK's position tolerance (compiler.bodies.ik.Tolerances), plus float slack."""
