@@ -131,13 +131,19 @@ def test_a_killed_run_resumes_with_nothing_lost_or_twice(terminal: Terminal,
     assert sum(e["type"] == "end" for e in events) == 1
 
 
-def _header_time(screen: str) -> float:
-    """The simulated time the dashboard's header shows (`t =   14.4 s`)."""
+def _header_time(terminal: Terminal, name: str = "run", timeout: float = 10.0) -> float:
+    """The simulated time the dashboard's header shows (`t =   14.4 s`), once it shows one: a
+    capture taken while the terminal repaints can lack the header's row."""
     import re
 
-    found = re.search(r"t =\s+([0-9.]+) s", screen)
-    assert found, screen
-    return float(found.group(1))
+    deadline = time.monotonic() + timeout
+    while True:
+        screen = terminal.screen(name)
+        found = re.search(r"t =\s+([0-9.]+) s", screen)
+        if found:
+            return float(found.group(1))
+        assert time.monotonic() < deadline, screen
+        time.sleep(0.1)
 
 
 def test_quit_mid_run_keeps_what_the_dashboard_showed(terminal: Terminal,
@@ -148,11 +154,11 @@ def test_quit_mid_run_keeps_what_the_dashboard_showed(terminal: Terminal,
     terminal.start(["frame.plan.json", "--speed", "2"])
     terminal.wait_for("feed_SP", timeout=20)
     deadline = time.monotonic() + 30
-    while _header_time(terminal.screen()) < 6.0 and time.monotonic() < deadline:
+    while _header_time(terminal) < 6.0 and time.monotonic() < deadline:
         time.sleep(0.2)
     terminal.keys("space")  # paused: the header holds still while it is read
     time.sleep(0.5)
-    shown = _header_time(terminal.screen())
+    shown = _header_time(terminal)
     assert 6.0 <= shown < 30.0  # feed_SP (0-30 s) is still running
     terminal.keys("q")
     out = terminal.wait_for("EXIT=0")
@@ -161,8 +167,8 @@ def test_quit_mid_run_keeps_what_the_dashboard_showed(terminal: Terminal,
     assert events[-1]["type"] == "stop" and round(float(events[-1]["t"]), 1) == shown
 
     terminal.start(["frame.plan.json", "--resume", "--speed", "2"], name="again")
-    screen = terminal.wait_for("feed_SP", name="again")
-    assert _header_time(screen) >= shown
+    terminal.wait_for("feed_SP", name="again")
+    assert _header_time(terminal, name="again") >= shown
     terminal.keys("space", name="again")
     terminal.keys("q", name="again")
     out = terminal.wait_for("EXIT=0", name="again")
