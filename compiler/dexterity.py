@@ -135,6 +135,11 @@ class TcpReach(_Model):
     """Whether the TCP reaches the pose's position at all: False with no solutions means out of
     reach, True with none means only the pose's orientation is out of reach. With R = 0 neither
     is looked for (False, no solutions): the pose is out of reach for eq. (2) already."""
+    reached: list[int]
+    """The R points with a valid IK solution, as indices into the sphere's N points
+    (`sphere_points`), ascending: the per-point answers behind R, so a picture of the sphere
+    shows which frames the agent reaches. Required, so a cache entry written before it existed
+    fails validation and is recomputed (with the same R: the computation did not change)."""
 
 
 class ReachResult(_Model):
@@ -256,6 +261,16 @@ def sphere_frames(centre: np.ndarray, radius: float, samples: int,
     return points, np.stack([x, y, z], axis=2)
 
 
+def sphere_points(problem: ReachProblem) -> np.ndarray:
+    """The N points of a problem's sphere in the world frame, in the order `TcpReach.reached`
+    indexes them: the very points its jobs solved (same centre, same derived seed)."""
+    centre, _ = _in_agent_frame(problem)
+    seed = _sampling_seed(problem.seed, centre, problem.radius, problem.samples)
+    local, _ = sphere_frames(np.asarray(centre), problem.radius, problem.samples, seed)
+    base = transform(problem.base)
+    return np.asarray(local @ base[:3, :3].T + base[:3, 3])
+
+
 def turns(step: float) -> int:
     """Attempts per point: the turns k * step for k = 0, 1, ... while k * step < 360 deg."""
     return max(1, math.ceil(2.0 * math.pi / step - 1e-9))
@@ -359,6 +374,7 @@ def _solve(job: _Job) -> TcpReach:
     solutions, reachable = _at_pose(s, job) if solved else ([], False)
     names = [joint.name for joint in s.chain.joints]
     return TcpReach(tcp=job.tcp, R=len(solved), N=job.samples, reachable=reachable,
+                    reached=sorted(solved),
                     solutions=[{name: float(v) for name, v in zip(names, q[s.chain.q_indices],
                                                                   strict=True)}
                                for q in solutions])
