@@ -544,6 +544,10 @@ def _parser() -> argparse.ArgumentParser:
     clear = cache_sub.add_parser("clear", help="delete every cached reachability index")
     clear.set_defaults(run=cmd_cache_clear)
 
+    # Pictures of a plan: argparse only here, plotly and viser when a command runs.
+    from compiler.pictures.commands import add_picture_commands
+
+    add_picture_commands(sub)
     for extra in _EXTRA_COMMANDS:
         extra(cast("argparse._SubParsersAction[argparse.ArgumentParser]", sub))
     return parser

@@ -1,0 +1,222 @@
+"""The report's charts, drawn with plotly from the rows of compiler.pictures.figures.
+
+plotly, not matplotlib: a plotly figure is data (its traces' numbers travel into the page as
+JSON, which the tests compare with the plan), the reader hovers a bar for its exact numbers and
+zooms into a long timeline, and the one library draws the Gantt chart, the bar charts and the
+graph. Its JavaScript is inlined once per report (compiler.pictures.report_html), so the file
+needs no network. Every trace's `customdata` carries the plan's numbers as the plan has them
+(start and end, not a duration worked out from them), so the page says what the plan says.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
+from compiler.pictures.figures import FatigueBar, GanttBar, ReachBar, Why
+from compiler.pictures.graph_layout import GraphLayout
+from compiler.plan import Plan
+
+if TYPE_CHECKING:
+    import plotly.graph_objects as go
+
+PALETTE = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf", "#8c564b",
+           "#e377c2")
+TERMS = (("complexity", "T (complexity)", "#7f7f7f"), ("dexterity", "D (|log D|)", "#1f77b4"),
+         ("effort", "V (|log(1 - V)|)", "#ff7f0e"))
+TEMPLATE = "plotly_white"
+
+
+def agent_colours(plan: Plan) -> dict[str, str]:
+    return {a.name: PALETTE[k % len(PALETTE)] for k, a in enumerate(plan.agents)}
+
+
+def gantt_figure(plan: Plan, bars: Sequence[GanttBar]) -> go.Figure:
+    """Agents as rows, each task a bar from its start to its end, labelled with its name; a
+    task that ends on a worker's gesture has an hourglass at its end."""
+    import plotly.graph_objects as go
+
+    colours = agent_colours(plan)
+    agents = [a.name for a in plan.agents]
+    fig = go.Figure()
+    for agent in agents:
+        mine = [b for b in bars if b.agent == agent]
+        fig.add_trace(go.Bar(
+            name=agent, orientation="h", y=[b.agent for b in mine],
+            base=[b.start for b in mine], x=[b.end - b.start for b in mine],
+            text=[b.task for b in mine], textposition="inside", insidetextanchor="middle",
+            marker={"color": colours[agent], "line": {"color": "white", "width": 1}},
+            customdata=[[b.task, b.start, b.end, b.cost, b.gesture or ""] for b in mine],
+            hovertemplate=("%{customdata[0]}<br>%{customdata[1]} s to %{customdata[2]} s"
+                           "<br>cost %{customdata[3]}<extra>" + agent + "</extra>"),
+            meta={"role": "tasks", "agent": agent},
+        ))
+    waits = [b for b in bars if b.gesture is not None]
+    fig.add_trace(go.Scatter(
+        name="ends on a gesture", mode="markers", y=[b.agent for b in waits],
+        x=[b.end for b in waits],
+        marker={"symbol": "hourglass", "size": 14, "line": {"width": 1, "color": "white"},
+                "color": "black"},
+        customdata=[[b.task, b.gesture] for b in waits],
+        hovertemplate="%{customdata[0]} ends on %{customdata[1]}'s gesture<extra></extra>",
+        meta={"role": "gestures"},
+    ))
+    horizon = max((b.end for b in bars), default=0.0)
+    fig.update_layout(
+        template=TEMPLATE, barmode="overlay", height=120 + 60 * len(agents),
+        xaxis={"title": "time (s)", "range": [0, horizon * 1.02 or 1.0]},
+        yaxis={"categoryorder": "array", "categoryarray": agents[::-1]},
+        margin={"l": 10, "r": 10, "t": 30, "b": 40}, legend={"orientation": "h", "y": 1.15},
+    )
+    return fig
+
+
+def reach_figure(plan: Plan, bars: Sequence[ReachBar]) -> go.Figure:
+    """Fig. 4: D = R/N per pose, one bar per agent; where the plan has no D, a cross and the
+    reason on hover."""
+    import plotly.graph_objects as go
+
+    colours = agent_colours(plan)
+    fig = go.Figure()
+    for agent in [a.name for a in plan.agents]:
+        mine = [b for b in bars if b.agent == agent]
+        if not mine:
+            continue
+        fig.add_trace(go.Bar(
+            name=agent, x=[b.pose for b in mine], y=[b.D for b in mine],
+            text=[f"{b.D:.2f} ({b.R}/{b.N})" if b.D is not None else "" for b in mine],
+            textposition="outside", marker={"color": colours[agent]},
+            customdata=[[b.pose, b.D, b.R, b.N, b.hand or "", b.reason or ""] for b in mine],
+            hovertemplate=("%{customdata[0]}: D = %{customdata[1]} (R = %{customdata[2]} of "
+                           "N = %{customdata[3]}) %{customdata[4]}<extra>" + agent + "</extra>"),
+            meta={"role": "D", "agent": agent},
+        ))
+        missing = [b for b in mine if b.D is None]
+        if missing:
+            fig.add_trace(go.Scatter(
+                name=f"{agent}: no D", x=[b.pose for b in missing], y=[0.02 for _ in missing],
+                mode="markers", marker={"symbol": "x", "size": 12, "color": colours[agent]},
+                customdata=[[b.pose, b.reason or ""] for b in missing],
+                hovertemplate="%{customdata[1]}<extra>" + agent + "</extra>",
+                meta={"role": "no D", "agent": agent},
+            ))
+    fig.update_layout(template=TEMPLATE, barmode="group", height=380,
+                      yaxis={"title": "D = R/N", "range": [0, 1.15]},
+                      margin={"l": 10, "r": 10, "t": 30, "b": 40})
+    return fig
+
+
+def fatigue_figure(plan: Plan, bars: Sequence[FatigueBar]) -> go.Figure:
+    """Fig. 5: V at the end of every loaded task, one bar per agent."""
+    import plotly.graph_objects as go
+
+    colours = agent_colours(plan)
+    fig = go.Figure()
+    for agent in [a.name for a in plan.agents]:
+        mine = [b for b in bars if b.agent == agent]
+        if not mine:
+            continue
+        fig.add_trace(go.Bar(
+            name=agent, x=[b.task for b in mine], y=[b.V for b in mine],
+            text=[f"{b.V:.2f}" for b in mine], textposition="outside",
+            marker={"color": colours[agent]},
+            customdata=[[b.task, b.V, b.total, b.reason or ""] for b in mine],
+            hovertemplate=("%{customdata[0]}: V = %{customdata[1]}, cost %{customdata[2]} "
+                           "%{customdata[3]}<extra>" + agent + "</extra>"),
+            meta={"role": "V", "agent": agent},
+        ))
+    fig.update_layout(template=TEMPLATE, barmode="group", height=380,
+                      yaxis={"title": "V (eq. 6)", "range": [0, 1.1]},
+                      margin={"l": 10, "r": 10, "t": 30, "b": 40})
+    return fig
+
+
+def terms_figure(plan: Plan, comparisons: Sequence[Why]) -> go.Figure:
+    """Every task's cost for every agent, stacked by the weighted terms of eq. (7); an infinite
+    cost is a ∞ mark with its reason on hover."""
+    import plotly.graph_objects as go
+
+    tasks = [w.task for w in comparisons]
+    agents = [a.name for a in plan.agents]
+    slots = [(t, a) for t in tasks for a in agents]
+    by = {(w.task, c.agent): c for w in comparisons for c in w.choices}
+    x = [[t for t, _ in slots], [a + (" ✓" if by[(t, a)].assigned else "") if (t, a) in by else a
+                                 for t, a in slots]]
+    fig = go.Figure()
+    for key, label, colour in TERMS:
+        values = [getattr(by[s].cost, key) if s in by and by[s].cost.total is not None else None
+                  for s in slots]
+        fig.add_trace(go.Bar(name=label, x=x, y=values, marker={"color": colour},
+                             meta={"role": key},
+                             hovertemplate="%{x}: %{y:.4f}<extra>" + label + "</extra>"))
+    infinite = [s for s in slots if s in by and by[s].cost.total is None]
+    fig.add_trace(go.Scatter(
+        name="∞", mode="text", showlegend=False, x=[[t for t, _ in infinite],
+                                  [x[1][slots.index(s)] for s in infinite]],
+        y=[0.05 for _ in infinite], text=["∞" for _ in infinite],
+        textfont={"size": 16, "color": "#d62728"},
+        customdata=[[s[0], s[1], by[s].cost.reason or ""] for s in infinite],
+        hovertemplate="%{customdata[1]}: ∞ because %{customdata[2]}<extra></extra>",
+        meta={"role": "infinite"},
+    ))
+    fig.update_layout(template=TEMPLATE, barmode="stack", height=420,
+                      yaxis={"title": "cost (eq. 7), weighted terms"},
+                      margin={"l": 10, "r": 10, "t": 30, "b": 80},
+                      legend={"orientation": "h", "y": 1.12})
+    return fig
+
+
+def graph_figure(plan: Plan, places: GraphLayout) -> go.Figure:
+    """The AND/OR graph: nodes as circles (parts as squares), every hyperarc a junction with a
+    line from each child; the chosen ones bold in colour, the others grey and dotted, one
+    without any agent assignment red."""
+    import plotly.graph_objects as go
+
+    fig = go.Figure()
+    parts = {n.name for n in plan.nodes if not n.hyperarcs} | {
+        h.makes for h in plan.hyperarcs if h.kind == "feed"}
+    for arc in plan.hyperarcs:
+        jx, jy = places.junctions[arc.name]
+        nx, ny = places.nodes[arc.makes]
+        xs: list[float | None] = [jx, nx, None]
+        ys: list[float | None] = [jy, ny, None]
+        for child in arc.from_:
+            cx, cy = places.nodes[child]
+            xs += [cx, jx, None]
+            ys += [cy, jy, None]
+        colour = "#2ca02c" if arc.chosen else ("#d62728" if arc.cost is None else "#aaaaaa")
+        dash = "solid" if arc.chosen else "dot"
+        width = 4 if arc.chosen else 1.5
+        fig.add_trace(go.Scatter(x=xs, y=ys, mode="lines", line={"color": colour, "width": width,
+                                                                  "dash": dash},
+                                 hoverinfo="skip", showlegend=False,
+                                 meta={"role": "edges", "hyperarc": arc.name}))
+        cost = "∞" if arc.cost is None else f"{arc.cost:.3f}"
+        through = "∞" if arc.subtree_cost is None else f"{arc.subtree_cost:.3f}"
+        fig.add_trace(go.Scatter(
+            x=[jx], y=[jy], mode="markers+text", text=[arc.name], textposition="bottom center",
+            textfont={"size": 10, "color": colour},
+            marker={"symbol": "diamond", "size": 12 if arc.chosen else 9, "color": colour},
+            customdata=[[arc.name, arc.chosen, arc.cost, arc.subtree_cost, arc.reason or "",
+                         ", ".join(arc.tasks)]],
+            hovertemplate=(f"{arc.name} ({'chosen' if arc.chosen else 'not chosen'})<br>"
+                           f"tasks: {', '.join(arc.tasks)}<br>cost {cost}, through it {through}"
+                           + (f"<br>{arc.reason}" if arc.reason else "") + "<extra></extra>"),
+            showlegend=False, meta={"role": "hyperarc", "hyperarc": arc.name,
+                                    "chosen": arc.chosen},
+        ))
+    names = list(places.nodes)
+    fig.add_trace(go.Scatter(
+        x=[places.nodes[n][0] for n in names], y=[places.nodes[n][1] for n in names],
+        mode="markers+text", text=names, textposition="top center",
+        marker={"symbol": ["square" if n in parts else "circle" for n in names], "size": 18,
+                "color": ["#f2c14e" if n == plan.goal else "#dddddd" for n in names],
+                "line": {"color": "#333333", "width": 1}},
+        hovertemplate="%{text}<extra></extra>", showlegend=False, meta={"role": "nodes"},
+    ))
+    top = max((y for _, y in places.nodes.values()), default=0.0)
+    fig.update_layout(template=TEMPLATE, height=160 + 110 * (top + 1),
+                      xaxis={"visible": False}, yaxis={"visible": False,
+                                                       "range": [-1.0, top + 0.6]},
+                      margin={"l": 10, "r": 10, "t": 20, "b": 10})
+    return fig

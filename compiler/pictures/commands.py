@@ -1,0 +1,151 @@
+"""The command line of `rolecast report` and `rolecast view`.
+
+This module only declares the arguments (argparse, nothing heavier); each command imports what
+it draws with when it runs, so `rolecast --help` and every other command never load plotly,
+viser or the pipeline for it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import threading
+from pathlib import Path
+from typing import Any
+
+EXIT_OK, EXIT_INVALID = 0, 1
+
+
+def default_report_path(plan: str) -> Path:
+    """`NAME.report.html` beside `NAME.plan.json`."""
+    path = Path(plan)
+    return path.with_name(path.name.removesuffix(".json").removesuffix(".plan") + ".report.html")
+
+
+def cmd_report(args: argparse.Namespace) -> int:
+    from compiler.atomic import check_writable
+    from compiler.cli import UsageError
+    from compiler.plan import PlanFileError, read_plan
+
+    if args.plan == "-" or Path(args.plan).is_dir():
+        raise UsageError(f"{args.plan} is not a plan file (report reads a .plan.json)")
+    output = args.output or str(default_report_path(args.plan))
+    check_writable(output)
+    try:
+        plan = read_plan(args.plan)
+    except PlanFileError as error:
+        print(f"rolecast: error: {error}", file=sys.stderr)
+        return EXIT_INVALID
+    from compiler.pictures.report_html import write_report
+    from compiler.verify import verify_plan
+
+    violations = verify_plan(plan)
+    for violation in violations[:10]:
+        print(f"{args.plan}: violation: {violation}", file=sys.stderr)
+    write_report(plan, output, violations=[str(v) for v in violations])
+    status = "" if not violations else (
+        f" (the plan does not verify: {len(violations)} violations, shown at the top)")
+    print(f"report of {args.plan} written to {output}{status}")
+    return EXIT_OK
+
+
+def cmd_view(args: argparse.Namespace) -> int:
+    from compiler.cli import UsageError, check_spec_path
+    from compiler.kinematics import ModelError
+    from compiler.plan import PlanFileError
+
+    target = args.target
+    if target == "-" or Path(target).is_dir():
+        raise UsageError(f"{target} is not a spec or plan file")
+    if Path(target).suffix == ".asm":
+        check_spec_path(target)
+    elif not Path(target).is_file():
+        raise UsageError(f"no such plan file: {target}")
+    from compiler.pictures.cell import load_cell
+
+    try:
+        cell = load_cell(target, include=args.include, workers=args.workers,
+                         use_cache=not args.no_cache)
+    except (PlanFileError, ModelError, FileNotFoundError) as error:
+        print(f"rolecast: error: {error}", file=sys.stderr)
+        return EXIT_INVALID
+    tasks = {t.name for t in cell.plan.tasks}
+    if args.task is not None and args.task not in tasks:
+        raise UsageError(f"no task {args.task!r} in the plan; its tasks: "
+                         + ", ".join(sorted(tasks)))
+    from compiler.pictures.serve import start
+
+    server, _ = start(cell, args.port, task=args.task)
+    port = server.get_port()
+    url = f"http://127.0.0.1:{port}"
+    moved = f" (port {args.port} is taken)" if port != args.port else ""
+    for note in cell.notes:
+        print(f"rolecast view: note: {note}", file=sys.stderr)
+    print(f"rolecast view: the cell of {target} at {url}{moved}; Ctrl-C stops it", flush=True)
+    if not args.no_browser:
+        import webbrowser
+
+        webbrowser.open(url)
+    stop = threading.Event()
+    _on_term(stop)
+    try:
+        while not stop.wait(0.5):
+            pass
+    except KeyboardInterrupt:
+        pass
+    server.stop()
+    print("rolecast view: stopped", flush=True)
+    return EXIT_OK
+
+
+def _on_term(stop: threading.Event) -> None:
+    """SIGTERM stops the view as Ctrl-C does (a service manager or a test sends it)."""
+    import signal
+
+    def handler(signum: int, frame: Any) -> None:
+        stop.set()
+
+    signal.signal(signal.SIGTERM, handler)
+
+
+def add_picture_commands(sub: Any) -> None:
+    """`report` and `view`, added to rolecast's subcommands."""
+    from compiler.cli import _add_compute_options, _add_include_option
+
+    report = sub.add_parser(
+        "report", help="write the plan as one self-contained HTML page (charts, tables, graph)",
+        description="Write one HTML file that opens offline in any browser: the objective and "
+        "what the solver proved, the timeline as a Gantt chart, the paper's Table II with the "
+        "reason of every infinity, Figs. 4 and 5, the AND/OR graph with the chosen hyperarcs, "
+        "and per task why its agent was chosen. Every number is the plan's own.")
+    report.add_argument("plan", help="a .plan.json file")
+    report.add_argument("-o", "--output", help="HTML file to write (default: NAME.report.html "
+                        "beside the plan)")
+    report.set_defaults(run=cmd_report)
+
+    view = sub.add_parser(
+        "view", help="show the cell in 3D in the browser (agents, poses, reach points, postures)",
+        description="Serve a 3D scene of the cell on localhost: every agent's model at its "
+        "base, every pose as a named frame with its reachability sphere's points (green "
+        "reached, red not), and a task selector that puts every agent in the configuration its "
+        "cost was computed at, the load at its TCP and the cost terms beside it. A spec is "
+        "compiled first (the reachability cache is used); the plan file is not written.")
+    view.add_argument("target", metavar="SPEC_OR_PLAN",
+                      help="a .asm spec (compiled first) or a .plan.json plan")
+    view.add_argument("--port", type=_port, default=8080,
+                      help="port on 127.0.0.1 (default 8080; the next free one if taken)")
+    view.add_argument("--no-browser", action="store_true", help="do not open a browser")
+    view.add_argument("--task", help="the task shown first (default: every agent at rest)")
+    _add_compute_options(view)
+    _add_include_option(view)
+    view.set_defaults(run=cmd_view)
+
+
+def _port(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a port number, got {text!r}") from None
+    if not 1 <= value <= 65535:
+        raise argparse.ArgumentTypeError("must be between 1 and 65535")
+    return value
