@@ -205,9 +205,10 @@ def link_shapes(urdf: str, kind: str, folder: Path | None = None,
             shapes.append(LinkShape(name, vertices, faces, True))
             continue
         ends = [p for p in children.get(name, []) if np.linalg.norm(p) > 1e-4]
-        # The root link's origin is wherever the URDF put it (the human's is on the floor):
-        # its shape joins its child joints through their centre instead.
-        start = np.mean(ends, axis=0) if (name not in parents and ends) else np.zeros(3)
+        # A root link's origin is wherever the URDF put it (the human's is on the floor): when
+        # it branches, its shape joins its child joints through their centre instead.
+        branching_root = name not in parents and len(ends) > 1
+        start = np.mean(ends, axis=0) if branching_root else np.zeros(3)
         ends = [p for p in ends if np.linalg.norm(p - start) > 1e-4]
         if not ends:
             continue

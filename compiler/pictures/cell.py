@@ -126,6 +126,15 @@ def posture(cost: AgentTaskCost, agent: str, moment: Moment) -> Posture | None:
                    f"{step.skill}{where}")
 
 
+def short_terms(agent: str, cost: AgentTaskCost, assigned: bool) -> str:
+    """The same in a few words, for a label in the scene."""
+    mark = " ✓" if assigned else ""
+    if cost.total is None:
+        return f"{agent}{mark}: ∞"
+    return (f"{agent}{mark}: c {cost.total:.3f} (D {cost.dexterity or 0.0:.3f} + V "
+            f"{cost.effort or 0.0:.3f})")
+
+
 def terms_line(agent: str, cost: AgentTaskCost, assigned: bool) -> str:
     """An agent's cost for a task in one line: total and the weighted terms of eq. (7)."""
     mark = " (assigned)" if assigned else ""

@@ -13,7 +13,17 @@ import threading
 from pathlib import Path
 from typing import Any
 
-EXIT_OK, EXIT_INVALID = 0, 1
+EXIT_OK, EXIT_INVALID, EXIT_USAGE = 0, 1, 2
+
+
+def _usage(message: str) -> int:
+    """A command-line mistake (exit 2), said as every rolecast error is.
+
+    Not compiler.cli.UsageError: under `python -m compiler.cli` that module runs as __main__
+    and a class imported from `compiler.cli` is another one, which its handler would not catch.
+    """
+    print(f"rolecast: error: {message}", file=sys.stderr)
+    return EXIT_USAGE
 
 
 def default_report_path(plan: str) -> Path:
@@ -24,11 +34,12 @@ def default_report_path(plan: str) -> Path:
 
 def cmd_report(args: argparse.Namespace) -> int:
     from compiler.atomic import check_writable
-    from compiler.cli import UsageError
     from compiler.plan import PlanFileError, read_plan
 
     if args.plan == "-" or Path(args.plan).is_dir():
-        raise UsageError(f"{args.plan} is not a plan file (report reads a .plan.json)")
+        return _usage(f"{args.plan} is not a plan file (report reads a .plan.json)")
+    if not Path(args.plan).is_file():
+        return _usage(f"no such plan file: {args.plan}")
     output = args.output or str(default_report_path(args.plan))
     check_writable(output)
     try:
@@ -50,17 +61,15 @@ def cmd_report(args: argparse.Namespace) -> int:
 
 
 def cmd_view(args: argparse.Namespace) -> int:
-    from compiler.cli import UsageError, check_spec_path
     from compiler.kinematics import ModelError
     from compiler.plan import PlanFileError
 
     target = args.target
     if target == "-" or Path(target).is_dir():
-        raise UsageError(f"{target} is not a spec or plan file")
-    if Path(target).suffix == ".asm":
-        check_spec_path(target)
-    elif not Path(target).is_file():
-        raise UsageError(f"no such plan file: {target}")
+        return _usage(f"{target} is not a spec or plan file")
+    if not Path(target).is_file():
+        what = "spec" if Path(target).suffix == ".asm" else "plan"
+        return _usage(f"no such {what} file: {target}")
     from compiler.pictures.cell import load_cell
 
     try:
@@ -71,8 +80,7 @@ def cmd_view(args: argparse.Namespace) -> int:
         return EXIT_INVALID
     tasks = {t.name for t in cell.plan.tasks}
     if args.task is not None and args.task not in tasks:
-        raise UsageError(f"no task {args.task!r} in the plan; its tasks: "
-                         + ", ".join(sorted(tasks)))
+        return _usage(f"no task {args.task!r} in the plan; its tasks: " + ", ".join(sorted(tasks)))
     from compiler.pictures.serve import start
 
     server, _ = start(cell, args.port, task=args.task)
@@ -87,24 +95,33 @@ def cmd_view(args: argparse.Namespace) -> int:
 
         webbrowser.open(url)
     stop = threading.Event()
-    _on_term(stop)
+    _on_signals(stop)
     try:
         while not stop.wait(0.5):
             pass
     except KeyboardInterrupt:
         pass
-    server.stop()
+    import contextlib
+    import io
+
+    with contextlib.redirect_stdout(io.StringIO()):  # viser says it stopped, in its own words
+        server.stop()
     print("rolecast view: stopped", flush=True)
     return EXIT_OK
 
 
-def _on_term(stop: threading.Event) -> None:
-    """SIGTERM stops the view as Ctrl-C does (a service manager or a test sends it)."""
+def _on_signals(stop: threading.Event) -> None:
+    """Ctrl-C (SIGINT) and SIGTERM stop the view cleanly.
+
+    Set here, after the spec is compiled, because CP-SAT's native SIGINT handler, installed
+    while it solves, leaves SIGINT at the default action behind it (measured: the process died
+    of the signal instead of stopping its server)."""
     import signal
 
     def handler(signum: int, frame: Any) -> None:
         stop.set()
 
+    signal.signal(signal.SIGINT, handler)
     signal.signal(signal.SIGTERM, handler)
 
 

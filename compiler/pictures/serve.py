@@ -23,7 +23,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from compiler.pictures.cell import Cell, Moment, moments, posture, terms_line
+from compiler.pictures.cell import Cell, Moment, moments, posture, short_terms, terms_line
 from compiler.pictures.figures import tasks_in_order
 
 if TYPE_CHECKING:
@@ -86,7 +86,7 @@ class Scene:
         humans = [b for b in self.cell.bodies.values() if b.kind == "human"]
         floor = min(b.base[2, 3] for b in humans) if humans else floor
         centre = self._centre()
-        scene.add_grid("/floor", width=4.0, height=4.0, cell_size=0.25,
+        scene.add_grid("/floor", width=3.0, height=3.0, cell_size=0.25,
                        position=(float(centre[0]), float(centre[1]), float(floor)))
         scene.add_frame("/world", axes_length=0.15, axes_radius=0.004)
         for k, (name, body) in enumerate(self.cell.bodies.items()):
@@ -137,8 +137,8 @@ class Scene:
     def _camera(self, centre: np.ndarray) -> None:
         camera = self.server.initial_camera
         camera.look_at = (float(centre[0]), float(centre[1]), float(centre[2]))
-        camera.position = (float(centre[0]) + 0.4, float(centre[1]) - 2.6,
-                           float(centre[2]) + 1.4)
+        camera.position = (float(centre[0]) + 0.35, float(centre[1]) - 1.7,
+                           float(centre[2]) + 0.8)
 
     def _gui(self) -> None:
         gui = self.server.gui
@@ -223,7 +223,8 @@ class Scene:
             line = terms_line(agent, cost, agent == task.agent) if cost else f"{agent}: -"
             where = held.label if held else "at rest (no configuration in the plan here)"
             lines.append(f"- {line}; {where}")
-            self._load_and_terms(agent, body, held, line)
+            short = short_terms(agent, cost, agent == task.agent) if cost else agent
+            self._load_and_terms(agent, body, held, short)
         self.panel.content = "\n".join(lines)
 
     def _pose(self, agent: str, q: dict[str, float]) -> None:
@@ -255,7 +256,12 @@ class Scene:
             load.visible = False
         extra = f" · holds {held.load:g} kg" if held.load > 0 else ""
         label.text = line + extra
-        label.position = tcp + np.array([0.0, 0.0, 0.12])
+        # Beside the TCP on the agent's own side, so two agents at one pose do not overlap.
+        side = body.base[:3, 3] - tcp
+        side[2] = 0.0
+        norm = float(np.linalg.norm(side))
+        offset = side / norm * 0.25 if norm > 1e-6 else np.zeros(3)
+        label.position = tcp + offset + np.array([0.0, 0.0, 0.15])
         label.visible = True
 
 

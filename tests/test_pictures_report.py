@@ -1,0 +1,231 @@
+"""`rolecast report`: one HTML file per plan whose charts and tables say exactly what the plan says.
+
+Every example is compiled and its plan reported through the command, as a user would; the page
+is parsed, and each chart's data and each table cell is compared with the plan file's JSON read
+here on its own; then a real headless Chromium opens the file with no network and must show it
+with no console error.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+import pytest
+from pictures_helpers import (
+    ROOT,
+    Tables,
+    cell_text,
+    compiled,
+    element_text,
+    figures_of,
+    needs_browser,
+)
+from pictures_helpers import rolecast as _rolecast
+
+NAMES = sorted(p.stem for p in (ROOT / "examples").glob("*.asm"))
+
+
+@pytest.fixture(scope="module")
+def reports(tmp_path_factory: pytest.TempPathFactory) -> dict[str, tuple[dict[str, Any], str]]:
+    """name -> (the plan's JSON, the report's HTML), every example compiled and reported."""
+    out = {}
+    folder = tmp_path_factory.mktemp("reports")
+    for name in NAMES:
+        plan = compiled(name)
+        target = folder / f"{name}.html"
+        done = _rolecast("report", str(plan), "-o", str(target))
+        assert done.returncode == 0, done.stderr
+        assert f"written to {target}" in done.stdout
+        out[name] = (json.loads(plan.read_text()), target.read_text(encoding="utf-8"))
+    return out
+
+
+def _traces(figure: dict[str, Any], role: str) -> list[dict[str, Any]]:
+    return [t for t in figure["data"] if t.get("meta", {}).get("role") == role]
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_the_report_needs_nothing_from_outside(reports: dict[str, Any], name: str) -> None:
+    _, page = reports[name]
+    tables = Tables()
+    tables.feed(page)
+    assert tables.scripts_with_src == [] and tables.links == []
+    assert "<script src" not in page  # plotly.js names CDNs it would use for maps: never here
+    assert page.count("Plotly.newPlot(") == 5
+    # plotly's JavaScript is in the page, once.
+    assert page.count("plotly.js v") >= 1 and len(page) > 3_000_000
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_the_gantt_chart_is_the_plans_timeline(reports: dict[str, Any], name: str) -> None:
+    plan, page = reports[name]
+    gantt = figures_of(page)["chart-gantt"]
+    assigned = {t["name"]: t for t in plan["tasks"] if t["agent"] is not None}
+    seen = {}
+    for trace in _traces(gantt, "tasks"):
+        agent = trace["meta"]["agent"]
+        assert trace["y"] == [agent] * len(trace["customdata"])
+        for (task, start, end, cost, _), base, width in zip(
+                trace["customdata"], trace["base"], trace["x"], strict=True):
+            t = assigned[task]
+            assert (t["agent"], t["start"], t["end"]) == (agent, start, end)
+            assert cost == t["costs"][agent]["total"]
+            assert base == t["start"] and math.isclose(base + width, t["end"])
+            seen[task] = agent
+    assert seen == {name: t["agent"] for name, t in assigned.items()}
+    # Every task that ends on a worker's gesture is marked at its end: a human's own task, or
+    # a robot's hand-over to a human (compiler.pictures.gestures, held to execution's rule in
+    # test_pictures_view).
+    marks = _traces(gantt, "gestures")[0]
+    kinds = {a["name"]: a["kind"] for a in plan["agents"]}
+    humans = {n for n, t in assigned.items() if kinds[t["agent"]] == "human"}
+    marked = {task for task, _ in marks["customdata"]}
+    assert humans <= marked
+    for (task, _), x in zip(marks["customdata"], marks["x"], strict=True):
+        assert x == assigned[task]["end"]
+
+
+def _reach_expected(plan: dict[str, Any]) -> dict[tuple[str, str], float | None]:
+    out: dict[tuple[str, str], float | None] = {}
+    for task in plan["tasks"]:
+        for agent, cost in task["costs"].items():
+            for step in cost["steps"]:
+                if step["pose"] is None or step["skill"] == "transport":
+                    continue
+                key = (step["pose"], agent)
+                if step["reach"] is not None and out.get(key) is None:
+                    out[key] = step["reach"]["D"]
+                else:
+                    out.setdefault(key, None)
+    return out
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_fig4_and_fig5_are_the_plans_D_and_V(reports: dict[str, Any], name: str) -> None:
+    plan, page = reports[name]
+    charts = figures_of(page)
+    shown: dict[tuple[str, str], float | None] = {}
+    for trace in _traces(charts["chart-fig4"], "D"):
+        for pose, d in zip(trace["x"], trace["y"], strict=True):
+            shown[(pose, trace["meta"]["agent"])] = d
+    assert shown == _reach_expected(plan)
+    for trace in _traces(charts["chart-fig4"], "no D"):
+        for pose, reason in trace["customdata"]:
+            assert shown[(pose, trace["meta"]["agent"])] is None and reason
+    fatigue = {}
+    for trace in _traces(charts["chart-fig5"], "V"):
+        for task, v in zip(trace["x"], trace["y"], strict=True):
+            fatigue[(task, trace["meta"]["agent"])] = v
+    expected = {}
+    for task in plan["tasks"]:
+        loaded = any(s["load"] > 0 or s["force"] > 0 for c in task["costs"].values()
+                     for s in c["steps"])
+        for agent, cost in task["costs"].items():
+            if loaded and cost["complexity"] is not None and cost["steps"]:
+                expected[(task["name"], agent)] = cost["V"]
+    assert fatigue == expected and fatigue
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_the_cost_terms_and_table_two_are_the_plans(reports: dict[str, Any],
+                                                    name: str) -> None:
+    plan, page = reports[name]
+    terms = figures_of(page)["chart-terms"]
+    costs = {(t["name"], a): c for t in plan["tasks"] for a, c in t["costs"].items()}
+    for key in ("complexity", "dexterity", "effort"):
+        trace = _traces(terms, key)[0]
+        for task, agent, value in zip(trace["x"][0], trace["x"][1], trace["y"], strict=True):
+            cost = costs[(task, agent.removesuffix(" ✓"))]
+            assert value == (cost[key] if cost["total"] is not None else None)
+    infinite = _traces(terms, "infinite")[0]
+    marked = {(t, a.removesuffix(" ✓")): r for t, a, r in infinite["customdata"]}
+    assert marked == {k: c["reason"] for k, c in costs.items() if c["total"] is None}
+    assert all(marked.values())
+    tables = Tables()
+    tables.feed(page)
+    two = next(t for t in tables.tables if t["class"] == "table-two")
+    agents = [a["name"] for a in plan["agents"]]
+    by_task = {t["name"]: t for t in plan["tasks"]}
+    rows = [r for r in two["rows"] if "data-task" in r["attrs"]]
+    assert {r["attrs"]["data-task"] for r in rows} == set(by_task)
+    for row in rows:
+        task = by_task[row["attrs"]["data-task"]]
+        cells = row["cells"]
+        for k, agent in enumerate(agents):
+            cost = task["costs"][agent]
+            text = cell_text(cells[2 + len(agents) + k])
+            if cost["total"] is None:
+                assert text == "∞" + cost["reason"], text  # the reason of every infinity
+            else:
+                assert text == f"{cost['total']:.3f}"
+        assert cell_text(cells[-1]) == (task["agent"] or "-")
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_objective_status_graph_and_why(reports: dict[str, Any], name: str) -> None:
+    plan, page = reports[name]
+    assert element_text(page, "objective-cost") == f"{plan['objective']['cost']:.4f}"
+    assert element_text(page, "solver-status") == plan["solver"]["status"]
+    for note in plan["solver"]["notes"]:
+        assert note in page
+    graph = figures_of(page)["chart-graph"]
+    chosen = {t["meta"]["hyperarc"]: t["meta"]["chosen"] for t in _traces(graph, "hyperarc")}
+    assert chosen == {h["name"]: h["chosen"] for h in plan["hyperarcs"]}
+    nodes = _traces(graph, "nodes")[0]["text"]
+    assert set(nodes) == {n["name"] for n in plan["nodes"]}
+    tables = Tables()
+    tables.feed(page)
+    assert [s["data-task"] for s in tables.sections if "data-task" in s] == [
+        t["name"] for t in sorted(plan["tasks"], key=lambda t: (t["start"] is None,
+                                                                 t["start"] or 0.0))]
+    for task in plan["tasks"]:
+        if task["agent"] is None:
+            assert f"not done: its hyperarc {task['hyperarc']} was not chosen" in page or (
+                "not done by any agent" in page)
+
+
+def test_a_plan_that_does_not_verify_is_reported_with_its_violations(tmp_path: Path) -> None:
+    data = json.loads(compiled("aluminium_frame").read_text())
+    data["objective"]["cost"] = 1.0
+    bad = tmp_path / "bad.plan.json"
+    bad.write_text(json.dumps(data))
+    done = _rolecast("report", str(bad))
+    assert done.returncode == 0, done.stderr
+    assert "does not verify" in done.stdout and "violation" in done.stderr
+    page = (tmp_path / "bad.report.html").read_text(encoding="utf-8")
+    assert 'id="violations"' in page and "This plan does not verify" in page
+
+
+def test_report_errors_are_one_line(tmp_path: Path) -> None:
+    not_plan = tmp_path / "x.plan.json"
+    not_plan.write_text("{}")
+    done = _rolecast("report", str(not_plan))
+    assert done.returncode == 1 and done.stderr.startswith("rolecast: error:")
+    assert "Traceback" not in done.stderr
+    done = _rolecast("report", str(tmp_path))
+    assert done.returncode == 2 and "is not a plan file" in done.stderr
+    done = _rolecast("report", str(compiled("aluminium_frame")), "-o",
+                     str(tmp_path / "no" / "r.html"))
+    assert done.returncode == 1 and "rolecast: error:" in done.stderr
+
+
+@needs_browser
+def test_a_real_browser_shows_the_report_offline(reports: dict[str, Any],
+                                                 tmp_path: Path) -> None:
+    from compiler.pictures.browser import Browser, non_blank
+
+    plan, page = reports["aluminium_frame"]
+    target = tmp_path / "report.html"
+    target.write_text(page, encoding="utf-8")
+    with Browser(width=1200, height=900) as browser:
+        shown = browser.load(target.as_uri(), ready=(
+            "document.readyState === 'complete' && "
+            "document.querySelectorAll('.plotly-graph-div .main-svg').length >= 5"))
+        bars = browser.evaluate("document.querySelectorAll('#chart-gantt .bars .point').length")
+    assert shown.errors == []
+    assert shown.outside() == []  # nothing asked of the network
+    assert non_blank(shown.png)
+    assert bars == sum(1 for t in plan["tasks"] if t["agent"] is not None)
