@@ -6,7 +6,7 @@ STAMP := $(VENV)/.installed-stamp
 EXAMPLE := examples/aluminium_frame.asm
 PLAN := examples/aluminium_frame.plan.json
 
-.PHONY: demo test lint typecheck tmux setup clean
+.PHONY: demo test lint typecheck tmux chromium setup clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -38,7 +38,14 @@ tmux:
 	  (apt-get update -qq && apt-get install -y -qq tmux) >/dev/null 2>&1 || \
 	  echo "could not install tmux: the dashboard's end-to-end test will be skipped"; }
 
-test: lint typecheck tmux
+chromium:
+	@command -v chromium >/dev/null 2>&1 || { \
+	  echo "installing chromium for the report's and the view's browser tests"; \
+	  (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium) \
+	    >/dev/null 2>&1 || \
+	  echo "could not install chromium: the browser tests of the report and the view will be skipped"; }
+
+test: lint typecheck tmux chromium
 	$(BIN)/pytest
 
 clean:

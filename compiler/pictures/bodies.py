@@ -25,7 +25,7 @@ import pinocchio as pin
 
 from compiler.kinematics import AgentModel
 
-ROBOT_RADIUS = 0.035
+ROBOT_RADIUS = 0.045
 """m: a robot link drawn as a stick"""
 HUMAN_DENSITY = 1000.0
 """kg/m^3: a human segment is drawn as a cylinder of water of the segment's mass"""

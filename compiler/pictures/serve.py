@@ -130,15 +130,21 @@ class Scene:
         self._gui()
 
     def _centre(self) -> np.ndarray:
+        """The middle of the cell's box: the agents' bases (a human's head, too) and poses."""
         points = [b.base[:3, 3] for b in self.cell.bodies.values()]
+        points += [b.base[:3, 3] + [0.0, 0.0, 1.7] for b in self.cell.bodies.values()
+                   if b.kind == "human"]
         points += [np.asarray(p.position) for p in self.plan.poses]
-        return np.mean(points, axis=0) if points else np.zeros(3)
+        if not points:
+            return np.zeros(3)
+        box = np.asarray(points)
+        return np.asarray(0.5 * (box.min(axis=0) + box.max(axis=0)))
 
     def _camera(self, centre: np.ndarray) -> None:
         camera = self.server.initial_camera
         camera.look_at = (float(centre[0]), float(centre[1]), float(centre[2]))
-        camera.position = (float(centre[0]) + 0.35, float(centre[1]) - 1.7,
-                           float(centre[2]) + 0.8)
+        camera.position = (float(centre[0]) - 0.3, float(centre[1]) - 2.4,
+                           float(centre[2]) + 0.9)
 
     def _gui(self) -> None:
         gui = self.server.gui
@@ -240,7 +246,7 @@ class Scene:
         load, label = self.loads[agent], self.terms[agent]
         if held is None or not held.tcps:
             load.visible = False
-            label.position = body.base[:3, 3] + np.array([0.0, 0.0, 0.9])
+            label.position = self._label_place(body)
             label.text = line
             label.visible = True
             return
@@ -256,13 +262,13 @@ class Scene:
             load.visible = False
         extra = f" · holds {held.load:g} kg" if held.load > 0 else ""
         label.text = line + extra
-        # Beside the TCP on the agent's own side, so two agents at one pose do not overlap.
-        side = body.base[:3, 3] - tcp
-        side[2] = 0.0
-        norm = float(np.linalg.norm(side))
-        offset = side / norm * 0.25 if norm > 1e-6 else np.zeros(3)
-        label.position = tcp + offset + np.array([0.0, 0.0, 0.15])
+        label.position = self._label_place(body)
         label.visible = True
+
+    def _label_place(self, body: Any) -> np.ndarray:
+        """Above the agent (a human's head), so two agents at one pose do not overlap."""
+        lift = 2.0 if body.kind == "human" else 0.9
+        return np.asarray(body.base[:3, 3] + np.array([0.0, 0.0, lift]))
 
 
 def start(cell: Cell, port: int, *, task: str | None = None) -> tuple[viser.ViserServer, Scene]:
