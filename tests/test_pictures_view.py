@@ -322,3 +322,21 @@ def test_every_reach_job_records_its_points_and_a_cache_entry_without_them_is_re
     assert again.R == first.R and next(iter(again.tcps.values())).reached == answer.reached
     assert "reached" in json.loads(entry.read_text())["value"]
     assert math.isclose(again.D, first.D)
+
+
+def test_view_errors_are_one_line_and_never_a_traceback(tmp_path: Path) -> None:
+    from pictures_helpers import rolecast
+
+    done = rolecast("view", "specs/panda.asm", "--no-browser")
+    assert done.returncode == 1
+    assert done.stderr.strip() == "specs/panda.asm: error: no assembly to compile (a module)"
+    bad = tmp_path / "bad.asm"
+    bad.write_text("\npart A { mass 1 kg }\nagent x : nothere { base (0, 0, 0) }\n")
+    done = rolecast("view", str(bad), "--no-browser")
+    assert done.returncode == 1 and f"{bad}:3:11: error: unknown agent type" in done.stderr
+    done = rolecast("view", str(tmp_path / "nope.plan.json"), "--no-browser")
+    assert done.returncode == 2 and "rolecast: error: no such plan file" in done.stderr
+    done = rolecast("view", str(compiled("aluminium_frame")), "--task", "nope", "--no-browser")
+    assert done.returncode == 2 and "no task 'nope' in the plan" in done.stderr
+    for result in (done,):
+        assert "Traceback" not in result.stderr

@@ -70,6 +70,11 @@ def cmd_view(args: argparse.Namespace) -> int:
     if not Path(target).is_file():
         what = "spec" if Path(target).suffix == ".asm" else "plan"
         return _usage(f"no such {what} file: {target}")
+    if Path(target).suffix == ".asm":
+        from compiler.diagnostics import require_assembly
+        from compiler.lower import load_spec
+
+        require_assembly(load_spec(target, args.include), target)  # a module has no cell
     from compiler.pictures.cell import load_cell
 
     try:
