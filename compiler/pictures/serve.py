@@ -193,25 +193,10 @@ class Scene:
             return
         self._moments = moments(self.plan, task)
         labels = [m.label for m in self._moments] or ["-"]
-        chosen = self._default_step(task) if step is None else step
+        chosen = 0 if step is None else step  # the task's first step, then as chosen
         self.step.options = labels
         self.step.value = labels[min(chosen, len(labels) - 1)]  # type: ignore[misc]
         self._at(self.step.value)
-
-    def _default_step(self, task: str) -> int:
-        """The moment with the heaviest load held (a hold, a transport's worst point)."""
-        found = next(t for t in self.plan.tasks if t.name == task)
-        cost = found.costs.get(found.agent or "")
-        if cost is None:
-            return 0
-        best, index = -1.0, 0
-        for k, moment in enumerate(self._moments):
-            if moment.step < len(cost.steps):
-                step = cost.steps[moment.step]
-                weight = step.load + step.force + (step.duration if step.path == [] else 0.0)
-                if weight > best:
-                    best, index = weight, k
-        return index
 
     def _at(self, label: str) -> None:
         task_name = self.task.value
