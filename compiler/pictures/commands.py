@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import argparse
 import sys
-import threading
+import time
 from pathlib import Path
 from typing import Any
 
@@ -88,6 +88,7 @@ def cmd_view(args: argparse.Namespace) -> int:
         return _usage(f"no task {args.task!r} in the plan; its tasks: " + ", ".join(sorted(tasks)))
     from compiler.pictures.serve import start
 
+    stopping = _on_signals()  # before the URL is out: whoever reads it may stop us at once
     server, _ = start(cell, args.port, task=args.task)
     port = server.get_port()
     url = f"http://127.0.0.1:{port}"
@@ -99,11 +100,9 @@ def cmd_view(args: argparse.Namespace) -> int:
         import webbrowser
 
         webbrowser.open(url)
-    stop = threading.Event()
-    _on_signals(stop)
     try:
-        while not stop.wait(0.5):
-            pass
+        while not stopping:
+            time.sleep(0.2)
     except KeyboardInterrupt:
         pass
     import contextlib
@@ -115,19 +114,25 @@ def cmd_view(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-def _on_signals(stop: threading.Event) -> None:
-    """Ctrl-C (SIGINT) and SIGTERM stop the view cleanly.
+def _on_signals() -> list[int]:
+    """Ctrl-C (SIGINT) and SIGTERM stop the view cleanly: the returned list gets the signal.
 
-    Set here, after the spec is compiled, because CP-SAT's native SIGINT handler, installed
-    while it solves, leaves SIGINT at the default action behind it (measured: the process died
-    of the signal instead of stopping its server)."""
+    The handler only appends to a list, taking no lock: a handler that set a threading.Event
+    could run while the main thread held that Event's own lock inside its wait, and wait for
+    it forever (measured: about one stop in ten hung). Set here, after the spec is compiled,
+    because CP-SAT's native SIGINT handler, installed while it solves, leaves SIGINT at the
+    default action behind it (measured: the process died of the signal instead of stopping
+    its server)."""
     import signal
 
+    received: list[int] = []
+
     def handler(signum: int, frame: Any) -> None:
-        stop.set()
+        received.append(signum)
 
     signal.signal(signal.SIGINT, handler)
     signal.signal(signal.SIGTERM, handler)
+    return received
 
 
 def add_picture_commands(sub: Any) -> None:
