@@ -190,4 +190,8 @@ def build_parser() -> argparse.ArgumentParser:
     clear = cache_sub.add_parser("clear", help="delete every cached reachability index")
     clear.set_defaults(run=cmd_cache_clear)
 
+    # Pictures of a plan: argparse only here, plotly and viser when a command runs.
+    from compiler.cli.picture_commands import add_picture_commands
+
+    add_picture_commands(sub)
     return parser

@@ -25,6 +25,7 @@ from compiler.bodies.agents import LoadedAgent
 from compiler.bodies.ik_settings import LoopSettings, Tolerances
 from compiler.bodies.kinematics import rotation, transform
 from compiler.language.spec import Placement, Settings, Spec, Vec3
+from compiler.reach.sampling import sphere_frames
 
 ALGORITHM = 5
 """Bump when the computation changes what it returns: it is part of every cache key.
@@ -89,6 +90,11 @@ class TcpReach(Model):
     """Whether the TCP reaches the pose's position at all: False with no solutions means out of
     reach, True with none means only the pose's orientation is out of reach. With R = 0 neither
     is looked for (False, no solutions): the pose is out of reach for eq. (2) already."""
+    reached: list[int]
+    """The R points with a valid IK solution, as indices into the sphere's N points
+    (`sphere_points`), ascending: the per-point answers behind R, so a picture of the sphere
+    shows which frames the agent reaches. Required, so a cache entry written before it existed
+    fails validation and is recomputed (with the same R: the computation did not change)."""
 
 
 class ReachResult(Model):
@@ -165,6 +171,16 @@ def sampling_seed(seed: int, centre: Iterable[float], radius: float, samples: in
     """
     text = json.dumps([seed, list(centre), radius, samples])
     return int.from_bytes(hashlib.sha256(text.encode()).digest()[:8], "little")
+
+
+def sphere_points(problem: ReachProblem) -> np.ndarray:
+    """The N points of a problem's sphere in the world frame, in the order `TcpReach.reached`
+    indexes them: the very points its jobs solved (same centre, same derived seed)."""
+    centre, _ = in_agent_frame(problem)
+    seed = sampling_seed(problem.seed, centre, problem.radius, problem.samples)
+    local, _ = sphere_frames(np.asarray(centre), problem.radius, problem.samples, seed)
+    base = transform(problem.base)
+    return np.asarray(local @ base[:3, :3].T + base[:3, 3])
 
 
 def reach_problems(spec: Spec, loaded: Mapping[str, LoadedAgent]) -> list[ReachProblem]:

@@ -32,6 +32,7 @@ def solve_job(job: Job) -> TcpReach:
     solutions, reachable = _at_pose(s, job) if solved else ([], False)
     names = [joint.name for joint in s.chain.joints]
     return TcpReach(tcp=job.tcp, R=len(solved), N=job.samples, reachable=reachable,
+                    reached=sorted(solved),
                     solutions=[{name: float(v) for name, v in zip(names, q[s.chain.q_indices],
                                                                   strict=True)}
                                for q in solutions])
