@@ -56,31 +56,27 @@ def _teams(agents: int) -> dict[str, int]:
     return {"distinct": agents, "pairs": max(1, agents // 2)}
 
 
-def case_50x20(seeds: list[int]) -> list[Row]:
+def _scaled(label: str, size: int, agents: int, make: Callable[..., Instance],
+            seeds: list[int]) -> list[Row]:
+    """One scaling case: each team shape (distinct agent types, or pairs) on every seed."""
     rows = []
-    for team, types in _teams(20).items():
+    for team, types in _teams(agents).items():
         for seed in seeds:
-            instance = with_tasks(50, 20, seed=seed, agent_types=types)
-            rows.append(_run("50 tasks x 20 agents", team, seed, instance, 30.0))
+            instance = make(size, agents, seed=seed, agent_types=types)
+            rows.append(_run(label, team, seed, instance, 30.0))
     return rows
+
+
+def case_50x20(seeds: list[int]) -> list[Row]:
+    return _scaled("50 tasks x 20 agents", 50, 20, with_tasks, seeds)
 
 
 def case_200x8(seeds: list[int]) -> list[Row]:
-    rows = []
-    for team, types in _teams(8).items():
-        for seed in seeds:
-            instance = sized(200, 8, seed=seed, agent_types=types)
-            rows.append(_run("200 hyperarcs x 8 agents", team, seed, instance, 30.0))
-    return rows
+    return _scaled("200 hyperarcs x 8 agents", 200, 8, sized, seeds)
 
 
 def case_1000x8(seeds: list[int]) -> list[Row]:
-    rows = []
-    for team, types in _teams(8).items():
-        for seed in seeds:
-            instance = sized(1000, 8, seed=seed, agent_types=types)
-            rows.append(_run("1,000 hyperarcs x 8 agents", team, seed, instance, 30.0))
-    return rows
+    return _scaled("1,000 hyperarcs x 8 agents", 1000, 8, sized, seeds)
 
 
 def case_astar(seeds: list[int]) -> list[Row]:

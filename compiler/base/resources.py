@@ -42,3 +42,16 @@ def display_path(path: str | Path) -> str:
         return str(file.relative_to(Path.cwd().resolve()))
     except ValueError:
         return str(file)
+
+
+def plan_urdf(name: str) -> Path:
+    """The file a plan's `urdf` names: the inverse of `display_path`, so a plan written in one
+    folder (or by an installed rolecast) still finds the shipped models it names."""
+    path = Path(name)
+    if path.is_file():
+        return path
+    if path.parts and path.parts[0] == robots_dir().name:
+        shipped = robots_dir().joinpath(*path.parts[1:])
+        if shipped.is_file():
+            return shipped
+    raise FileNotFoundError(f"the plan's URDF {name} is not found")

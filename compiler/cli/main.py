@@ -62,8 +62,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     except BrokenPipeError:
         return ExitCode.OK
     except Exception as error:  # noqa: BLE001 - the last line of defence against tracebacks
+        from compiler.plan.model import PlanFileError
         from compiler.solve.errors import SearchLimit
 
+        if isinstance(error, PlanFileError):
+            # A plan file that cannot be read: its path and what is wrong with it, in one line.
+            print(f"rolecast: error: {error}", file=sys.stderr)
+            return ExitCode.INVALID
         if isinstance(error, SearchLimit):
             # The A* reference gave up on an instance too large for it: a limit, not a bug.
             print(f"rolecast: error: {error} (use --solver cpsat)", file=sys.stderr)

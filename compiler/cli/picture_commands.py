@@ -25,7 +25,7 @@ def default_report_path(plan: str) -> Path:
 
 def cmd_report(args: argparse.Namespace) -> int:
     from compiler.base.atomic import check_writable
-    from compiler.plan import PlanFileError, read_plan
+    from compiler.plan import read_plan
 
     if args.plan == "-" or Path(args.plan).is_dir():
         raise UsageError(f"{args.plan} is not a plan file (report reads a .plan.json)")
@@ -33,11 +33,7 @@ def cmd_report(args: argparse.Namespace) -> int:
         raise UsageError(f"no such plan file: {args.plan}")
     output = args.output or str(default_report_path(args.plan))
     check_writable(output)
-    try:
-        plan = read_plan(args.plan)
-    except PlanFileError as error:
-        print(f"rolecast: error: {error}", file=sys.stderr)
-        return ExitCode.INVALID
+    plan = read_plan(args.plan)
     from compiler.pictures.report_html import write_report
     from compiler.plan.verify import verify_plan
 

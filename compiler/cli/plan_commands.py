@@ -13,17 +13,12 @@ from compiler.cli.common import STDIN, UsageError
 
 
 def cmd_verify(args: argparse.Namespace) -> int:
-    from compiler.plan.model import PlanFileError
     from compiler.plan.read import read_plan
     from compiler.plan.verify import verify_plan
 
     if Path(args.plan).is_dir():
         raise UsageError(f"{args.plan} is a directory, not a plan file")
-    try:
-        plan = read_plan(args.plan)
-    except PlanFileError as error:
-        print(f"rolecast: error: {error}", file=sys.stderr)
-        return ExitCode.INVALID
+    plan = read_plan(args.plan)
     violations = verify_plan(plan)
     if args.spec and not violations:
         from compiler.plan.against_spec import against_spec

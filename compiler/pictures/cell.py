@@ -20,6 +20,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from compiler.base.resources import plan_urdf
 from compiler.cost.table import AgentTaskCost, StepCost
 from compiler.pictures.bodies import Body, body
 from compiler.plan.model import Plan, PlanAgent
@@ -151,20 +152,6 @@ def terms_line(agent: str, cost: AgentTaskCost, assigned: bool) -> str:
 # -- loading --------------------------------------------------------------------------------------
 
 
-def _urdf_file(name: str) -> Path:
-    """A plan's `urdf`: a path as the plan names it, `robots/NAME.urdf` for a shipped one."""
-    from compiler.base.resources import robots_dir
-
-    path = Path(name)
-    if path.is_file():
-        return path
-    if path.parts and path.parts[0] == "robots":
-        shipped = robots_dir().joinpath(*path.parts[1:])
-        if shipped.is_file():
-            return shipped
-    raise FileNotFoundError(f"the plan's URDF {name} is not found")
-
-
 def _agent_text(agent: PlanAgent) -> tuple[str, Path | None, str]:
     """(URDF text, its folder, how to name it) of a plan's agent."""
     if agent.kind == "human":
@@ -176,7 +163,7 @@ def _agent_text(agent: PlanAgent) -> tuple[str, Path | None, str]:
         raise FileNotFoundError(f"agent {agent.name} has no URDF in the plan")
     from compiler.bodies.urdf import read_urdf
 
-    file = _urdf_file(agent.urdf)
+    file = plan_urdf(agent.urdf)
     return read_urdf(file), file.parent, agent.urdf
 
 

@@ -10,8 +10,8 @@ needs no network. Every trace's `customdata` carries the plan's numbers as the p
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from typing import TYPE_CHECKING
+from collections.abc import Iterator, Sequence
+from typing import TYPE_CHECKING, TypeVar
 
 from compiler.pictures.figures import FatigueBar, GanttBar, ReachBar, Why
 from compiler.pictures.graph_layout import GraphLayout
@@ -71,6 +71,24 @@ def gantt_figure(plan: Plan, bars: Sequence[GanttBar]) -> go.Figure:
     return fig
 
 
+_Bar = TypeVar("_Bar", ReachBar, FatigueBar)
+
+
+def _by_agent(plan: Plan, bars: Sequence[_Bar]) -> Iterator[tuple[str, list[_Bar]]]:
+    """The bars of each agent with any, in the plan's agent order (the legend's order)."""
+    for agent in [a.name for a in plan.agents]:
+        mine = [b for b in bars if b.agent == agent]
+        if mine:
+            yield agent, mine
+
+
+def _index_layout(fig: go.Figure, title: str, top: float) -> None:
+    """Figs. 4 and 5 share one look: grouped bars of an index in [0, 1], headroom for labels."""
+    fig.update_layout(template=TEMPLATE, barmode="group", height=380,
+                      yaxis={"title": title, "range": [0, top]},
+                      margin={"l": 10, "r": 10, "t": 30, "b": 40})
+
+
 def reach_figure(plan: Plan, bars: Sequence[ReachBar]) -> go.Figure:
     """Fig. 4: D = R/N per pose, one bar per agent; where the plan has no D, a cross and the
     reason on hover."""
@@ -78,10 +96,7 @@ def reach_figure(plan: Plan, bars: Sequence[ReachBar]) -> go.Figure:
 
     colours = agent_colours(plan)
     fig = go.Figure()
-    for agent in [a.name for a in plan.agents]:
-        mine = [b for b in bars if b.agent == agent]
-        if not mine:
-            continue
+    for agent, mine in _by_agent(plan, bars):
         fig.add_trace(go.Bar(
             name=agent, x=[b.pose for b in mine], y=[b.D for b in mine],
             text=[f"{b.D:.2f} ({b.R}/{b.N})" if b.D is not None else "" for b in mine],
@@ -100,9 +115,7 @@ def reach_figure(plan: Plan, bars: Sequence[ReachBar]) -> go.Figure:
                 hovertemplate="%{customdata[1]}<extra>" + agent + "</extra>",
                 meta={"role": "no D", "agent": agent},
             ))
-    fig.update_layout(template=TEMPLATE, barmode="group", height=380,
-                      yaxis={"title": "D = R/N", "range": [0, 1.15]},
-                      margin={"l": 10, "r": 10, "t": 30, "b": 40})
+    _index_layout(fig, "D = R/N", 1.15)
     return fig
 
 
@@ -112,10 +125,7 @@ def fatigue_figure(plan: Plan, bars: Sequence[FatigueBar]) -> go.Figure:
 
     colours = agent_colours(plan)
     fig = go.Figure()
-    for agent in [a.name for a in plan.agents]:
-        mine = [b for b in bars if b.agent == agent]
-        if not mine:
-            continue
+    for agent, mine in _by_agent(plan, bars):
         fig.add_trace(go.Bar(
             name=agent, x=[b.task for b in mine], y=[b.V for b in mine],
             text=[f"{b.V:.2f}" for b in mine], textposition="outside",
@@ -125,9 +135,7 @@ def fatigue_figure(plan: Plan, bars: Sequence[FatigueBar]) -> go.Figure:
                            "%{customdata[3]}<extra>" + agent + "</extra>"),
             meta={"role": "V", "agent": agent},
         ))
-    fig.update_layout(template=TEMPLATE, barmode="group", height=380,
-                      yaxis={"title": "V (eq. 6)", "range": [0, 1.1]},
-                      margin={"l": 10, "r": 10, "t": 30, "b": 40})
+    _index_layout(fig, "V (eq. 6)", 1.1)
     return fig
 
 

@@ -24,11 +24,11 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 
+from compiler.base.resources import plan_urdf
 from compiler.cost.table import AgentTaskCost, StepCost
 from compiler.plan.model import Plan, PlanAgent, PlanPose
 from compiler.plan.violation import Violation
@@ -111,7 +111,7 @@ def _load(agent: PlanAgent) -> _Body:
     else:
         if agent.urdf is None:
             raise ValueError("the plan names no URDF")
-        text = _urdf_file(agent.urdf).read_text(encoding="utf-8")
+        text = plan_urdf(agent.urdf).read_text(encoding="utf-8")
     urdf = clean_urdf(text, agent.urdf or "human model")
     base = np.eye(4)
     base[:3, :3] = pin.rpy.rpyToMatrix(*agent.base.rpy)
@@ -122,19 +122,6 @@ def _load(agent: PlanAgent) -> _Body:
         return _Body(model, data, base @ _standing(model, data), True)
     model = pin.buildModelFromXML(urdf)
     return _Body(model, model.createData(), base, False)
-
-
-def _urdf_file(name: str) -> Path:
-    from compiler.base.resources import robots_dir
-
-    path = Path(name)
-    if path.is_file():
-        return path
-    if path.parts and path.parts[0] == "robots":
-        shipped = robots_dir().joinpath(*path.parts[1:])
-        if shipped.is_file():
-            return shipped
-    raise OSError(f"no URDF file {name}")
 
 
 def _standing(model: pin.Model, data: pin.Data) -> np.ndarray:
