@@ -165,7 +165,9 @@ def build_parser() -> argparse.ArgumentParser:
         "verify", help="check every constraint of a plan, without a solver",
         description="Check a plan file on its own: every number is one, every constraint "
         "holds (one alternative per needed node, stage and child order, together groups, one "
-        "task at a time per agent, durations) and the costs and the objective add up. "
+        "task at a time per agent, durations) and the costs and the objective add up; where "
+        "the plan carries the agents' models, every configuration, torque and fatigue is "
+        "recomputed from them (a plan without them says `physics NOT checked`). "
         "What only the spec knows is out of reach of a plan-only check: whether each cost is "
         "the one the spec and the agents' models give (another agent's cost lowered, a pose's "
         "reachability raised, a skill added), whether the graph is the spec's. --spec SPEC "

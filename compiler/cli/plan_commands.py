@@ -37,7 +37,15 @@ def cmd_verify(args: argparse.Namespace) -> int:
         print(f"rolecast: error: {args.plan}: {count}", file=sys.stderr)
         return ExitCode.INVALID
     spec_too = " and its costs are the spec's" if args.spec else ""
-    print(f"{args.plan}: ok (every constraint holds{spec_too}; objective cost "
+    unchecked = ""
+    if not args.spec:
+        from compiler.plan.verify_physics import physics_gaps
+
+        gaps = physics_gaps(plan)
+        for gap in gaps:
+            print(f"{args.plan}: note: physics not checked: {gap}", file=sys.stderr)
+        unchecked = "; physics NOT checked, see the notes" if gaps else ""
+    print(f"{args.plan}: ok (every constraint holds{spec_too}{unchecked}; objective cost "
           f"{plan.objective.cost:.4f}, makespan {plan.objective.makespan:.1f} s)")
     return ExitCode.OK
 

@@ -27,6 +27,7 @@ from compiler.language.spec import Spec, require_assembly
 from compiler.plan.model import Plan, PlanFileError
 from compiler.plan.read import read_plan, write_plan
 from compiler.plan.verify import verify_plan
+from compiler.plan.verify_physics import physics_gaps
 
 MAX_SHOWN = 20
 """Violations listed when a run refuses a plan (the rest are counted)."""
@@ -118,4 +119,5 @@ class RunTarget:
         start = open_run(plan, plan_path=str(self.plan_path), log_path=self.log_path,
                          resume=resume, sim=sim, seed=seed, replan=SolverReplan(plan))
         start.notes.extend(solver_notes(plan))
+        start.notes.extend(f"costs not physically checked: {gap}" for gap in physics_gaps(plan))
         return start

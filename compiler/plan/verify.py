@@ -67,9 +67,8 @@ def verify_plan(plan: Plan) -> list[Violation]:
 
 def _physics(plan: Plan) -> list[Violation]:
     """The physical checks (configurations, torques, fatigue along the plan's times): their own
-    module, which loads the agents' models only for a plan that carries what they need."""
-    if plan.physics is None:
-        return []
+    module, which loads the agents' models only for a plan that carries them; what it cannot
+    check is said by `verify_physics.physics_gaps`, never passed over in silence."""
     from compiler.plan.verify_physics import physics_violations
 
     return physics_violations(plan)

@@ -72,7 +72,8 @@ class _Body:
 
 
 def physics_violations(plan: Plan) -> list[Violation]:
-    """Every physical number of the plan's finite costs that its models do not reproduce."""
+    """Every physical number of the plan's finite costs that its models do not reproduce, and
+    every finite cost whose physics the plan leaves out (so that it cannot be reproduced)."""
     if plan.physics is None:
         return []
     out: list[Violation] = []
@@ -91,10 +92,52 @@ def physics_violations(plan: Plan) -> list[Violation]:
         for name, cost in task.costs.items():
             if cost.total is None or name not in bodies:
                 continue
+            out.extend(_unposed(task.name, name, cost))
             out.extend(_configurations(task.name, name, cost, bodies[name], poses))
             out.extend(_torques(task.name, name, cost, bodies[name], plan))
             out.extend(_terms(task.name, agents[name], cost))
     out.extend(_fatigue(plan, agents, bodies))
+    return out
+
+
+def physics_gaps(plan: Plan) -> list[str]:
+    """Why some of the plan's finite costs cannot be checked physically at all: the plan leaves
+    out the model they were computed with. Not a violation (a plan priced outside the cost stage,
+    or written by hand, has no models to give), but never silent: `verify` and `run` say it, so
+    deleting a key cannot pass for a check that held."""
+    if plan.physics is None:
+        return ["the plan has no `physics` section (the effort model and gravity its costs were "
+                "computed with), so no configuration, torque or fatigue in it was checked"]
+    gaps: list[str] = []
+    for agent in plan.agents:
+        missing = " and ".join(k for k, absent in (("base", agent.base is None),
+                                                   ("fatigue_joints", not agent.fatigue_joints))
+                               if absent)
+        stepped = [t.name for t in plan.tasks if (c := t.costs.get(agent.name)) is not None
+                   and c.total is not None and c.steps]
+        if missing and stepped:
+            shown = ", ".join(stepped[:3]) + (", ..." if len(stepped) > 3 else "")
+            gaps.append(f"the plan gives no {missing} for '{agent.name}', so its "
+                        f"{len(stepped)} finite cost(s) with steps ({shown}) were not checked")
+    return gaps
+
+
+def _unposed(task: str, agent: str, cost: AgentTaskCost) -> list[Violation]:
+    """A finite step must carry the configuration it was priced at: q at its pose, q at every
+    point of a transport's path. Without it there is nothing to run FK or J^T f on."""
+    out: list[Violation] = []
+    for step in cost.steps:
+        where = f"'{task}' on '{agent}', {step.skill}"
+        if step.path:
+            bare = [k for k, point in enumerate(step.path, start=1) if not point.q]
+            if bare:
+                out.append(Violation("configuration", f"{where}: path point(s) "
+                                     f"{', '.join(map(str, bare))} carry no configuration q"))
+        elif (step.reach is None or not step.reach.q) and (
+                step.pose is not None or step.tau or step.load or step.force):
+            at = f" at pose {step.pose}" if step.pose is not None else ""
+            out.append(Violation("configuration", f"{where}{at}: the step carries no "
+                                 "configuration q (reach.q), so its torques cannot be checked"))
     return out
 
 
