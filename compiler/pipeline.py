@@ -12,6 +12,7 @@ from collections.abc import Iterable, Mapping
 from pathlib import Path
 
 from compiler.base.choices import SolverName
+from compiler.cost.accumulated import FatigueState
 from compiler.cost.accumulated import recost as recost_along
 from compiler.cost.analysis import Analysis, Progress, analyse
 from compiler.cost.table import CostTable
@@ -28,20 +29,21 @@ def default_plan_path(spec_path: str | os.PathLike[str]) -> Path:
     return path.with_name(path.name.removesuffix(".asm") + ".plan.json")
 
 
-def _recost(analysis: Analysis) -> Recost | None:
+def _recost(analysis: Analysis, initial: FatigueState | None = None) -> Recost | None:
     """With accumulated fatigue, a task's cost depends on what its agent did before it, and on
     how long it rested in between.
 
     The solver calls this with each agent's tasks and their times in the plan it found; V is
     carried from task to task and recovers while the agent waits (eq. 4), so the costs are the
     plan's own. The solver iterates until the plan it finds is its answer to those costs
-    (compiler.solve.api.solve).
+    (compiler.solve.api.solve). `initial`: the fatigue each agent starts with (a cycle of a
+    shift), instead of rest.
     """
-    if analysis.spec.settings.fatigue != "accumulated":
+    if initial is None and analysis.spec.settings.fatigue != "accumulated":
         return None
 
     def recost(sequences: TimedSequence) -> CostTable:
-        return recost_along(analysis.builder, analysis.costs, sequences)
+        return recost_along(analysis.builder, analysis.costs, sequences, initial)
 
     return recost
 
@@ -55,18 +57,29 @@ def solve_analysis(
     forbidden: Iterable[tuple[str, str]] | None = None,
     release_time: float = 0.0,
     costs: CostTable | None = None,
+    initial_fatigue: FatigueState | None = None,
 ) -> Solution:
-    """The allocation and schedule of an analysed spec (CP-SAT unless told otherwise)."""
+    """The allocation and schedule of an analysed spec (CP-SAT unless told otherwise).
+
+    `initial_fatigue`: every agent's fatigue joints at time 0 (a cycle of a shift). The costs
+    are then carried along the plan's own schedule from that state, whatever the spec's
+    `fatigue` setting (a state to start from means fatigue is carried), and the first round
+    prices every task as if its agent started it in that state."""
+    settings = analysis.spec.settings
+    if initial_fatigue is not None:
+        settings = settings.model_copy(update={"fatigue": "accumulated"})
+        if costs is None:
+            costs = recost_along(analysis.builder, analysis.costs, {}, initial_fatigue)
     return solve(
         analysis.graph,
         costs or analysis.costs,
-        analysis.spec.settings,
-        solver=solver or analysis.spec.settings.solver,
+        settings,
+        solver=solver or settings.solver,
         time_limit=time_limit,
         pinned=pinned,
         forbidden=forbidden,
         release_time=release_time,
-        recost=_recost(analysis),
+        recost=_recost(analysis, initial_fatigue),
     )
 
 

@@ -27,6 +27,12 @@ FatigueMode = Literal["independent", "accumulated"]
 to task along the plan, with recovery while the agent waits."""
 FATIGUE_MODES: tuple[FatigueMode, ...] = get_args(FatigueMode)
 
+AdaptMode = Literal["never", "cycle", "threshold"]
+"""How a shift's allocation follows the team's fatigue (`rolecast shift --adapt`): never (the
+first cycle's plan all shift), cycle (solved again at every cycle's start), threshold (solved
+again only when some agent's V would pass a threshold with the plan in force)."""
+ADAPT_MODES: tuple[AdaptMode, ...] = get_args(AdaptMode)
+
 EffortMode = Literal["external", "body"]
 """external: only the held load and applied forces make torque (the paper); body: the agent's
 own weight at its configuration too."""

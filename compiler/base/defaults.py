@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from enum import IntEnum
 
-from compiler.base.choices import EffortMode, FatigueMode, Objective, SolverName
+from compiler.base.choices import AdaptMode, EffortMode, FatigueMode, Objective, SolverName
 
 # -- the settings block (docs/language.md, Settings) --------------------------------------------
 
@@ -70,6 +70,14 @@ CPSAT_WORKERS = 8
 ones (9-15x slower at 200 actions x 8 agents, measured)."""
 REPLAN_TIME_LIMIT = 10.0
 """s for a replan during a run (a worker waits for the answer)."""
+
+# -- a shift (rolecast shift) ---------------------------------------------------------------------
+
+SHIFT_ADAPT: AdaptMode = "cycle"
+"""A shift re-solves every cycle from the team's fatigue unless told otherwise."""
+SHIFT_NEAR_ONE = 0.95
+"""V at a cycle's start from which a shift warns that an agent no longer recovers: |log(1 - V)|
+is then 3 or more, and each further cycle only brings it nearer 1 (docs/shift.md)."""
 
 
 class ExitCode(IntEnum):

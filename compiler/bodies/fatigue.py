@@ -16,6 +16,7 @@ with zero rate, and it would never recover while an agent waits between tasks.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -97,6 +98,13 @@ def run(
 def mean_fatigue(v: np.ndarray) -> float:
     """Eq. (6): the agent's fatigue for an action is the mean over its joints."""
     return float(np.mean(v)) if v.size else 0.0
+
+
+def arm_fatigue(v: np.ndarray, arms: Sequence[Sequence[int]]) -> float:
+    """Eq. (6) for an agent at any moment: the larger mean over its arms (index sets into `v`),
+    the arm that carries the load; 0 with no joints."""
+    means = [mean_fatigue(v[list(arm)]) for arm in arms if len(arm)]
+    return max(means) if means else 0.0
 
 
 def effort_term(v: float) -> float:

@@ -2,7 +2,7 @@
 
 A task's effort is kept as its profile (eqs. 4-5 over constant-torque segments), so that V can be
 recomputed from any starting fatigue: from rest for the independent costs, from what the agent
-brought to the task for accumulated fatigue (compiler.cost.accumulated).
+brought to the task for accumulated fatigue and shifts (compiler.cost.accumulated).
 """
 
 from __future__ import annotations
@@ -56,8 +56,3 @@ def step_fatigue(effort: TaskEffort, params: JointParameters, v0: np.ndarray) ->
         out.append(max(fatigue.mean_fatigue(v[[index[j] for j in arm]]) for arm in effort.arms))
     return out
 
-
-def end_state(effort: TaskEffort, params: JointParameters, v0: np.ndarray) -> np.ndarray:
-    """Every fatigue joint's V at the end of a task that started from V0."""
-    values = fatigue.run(effort.profile, v0, params.capacity, params.recovery, params.threshold)
-    return values[-1] if values else v0

@@ -86,9 +86,7 @@ class FatigueTracker:
         return v
 
     def _mean(self, agent: str, v: np.ndarray) -> float:
-        if not v.size:
-            return 0.0
-        return max(fatigue.mean_fatigue(v[list(arm)]) for arm in self.team[agent].arms if arm)
+        return fatigue.arm_fatigue(v, self.team[agent].arms)
 
     def commit(self, t: float) -> None:
         """Integrate every agent up to t (before an event changes what they do)."""

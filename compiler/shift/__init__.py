@@ -1,0 +1,9 @@
+"""A shift: one assembly repeated cycle after cycle, the team's fatigue carried between cycles
+(`rolecast shift`).
+
+breaks.py (the `--breaks` and `--takt` texts), clock.py (when each cycle starts: takt, breaks),
+cycle.py (one cycle carried out from the team's state, by the cost stage's own fatigue
+bookkeeping), simulate.py (the cycles and how the allocation adapts), records.py (what the shift
+file keeps, and what is warned about), model.py (the shift file, version 1), files.py (reading
+and writing it).
+"""

@@ -1,0 +1,227 @@
+"""The shift file, version 1: what `rolecast shift -o SHIFT.json` writes (docs/shift.md).
+
+A shift carries every number its story is told with, so another tool can read it, draw it or
+check it without the spec, the cost stage or the solver: each cycle's allocation and times in the
+shift's clock, the V each agent ends it with (eq. 6) and every fatigue joint's V (what the next
+cycle starts from, after the rest between), the torque profile of every (task, agent, hand) the
+shift used (the plan's own step torques, eq. 4's input), the parameters of eq. (4) per joint, the
+breaks taken, V along the whole shift, and the summary.
+
+Times are s from the start of the shift. Infinite costs are null beside a reason, as in a plan.
+The only fields that differ between two runs of the same command are the `wall_s` ones (how long
+a solve or the whole shift took): everything else is the same, byte for byte.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Literal
+
+from pydantic import ConfigDict, Field
+
+from compiler.base.choices import AdaptMode, AgentKind, PlanStatus, SolverName
+from compiler.base.models import Model
+from compiler.plan.model import SpecRef
+
+FORMAT: Literal["rolecast-shift"] = "rolecast-shift"
+VERSION: Literal[1] = 1
+
+
+class _Model(Model):
+    model_config = ConfigDict(
+        frozen=True, extra="forbid", validate_by_name=True, validate_by_alias=True,
+        serialize_by_alias=True,
+    )
+
+
+class ShiftBreakRule(_Model):
+    kind: Literal["every", "at"]
+    time: float
+    """s: the interval (`every`) or when the break is due (`at`)."""
+    duration: float
+    """s"""
+
+
+class ShiftSettings(_Model):
+    cycles: int
+    """Cycles asked for."""
+    takt: float | None
+    """s between cycle starts; None: back to back."""
+    breaks: str | None
+    """The `--breaks` text as given."""
+    break_rules: list[ShiftBreakRule]
+    adapt: AdaptMode
+    threshold: float | None
+    """The V of `--adapt threshold V`."""
+    near_one: float
+    """A V at a cycle's start from this up is warned about: the agent no longer recovers."""
+    solver: SolverName
+    seed: int
+    time_limit: float
+    """s per solve"""
+
+
+class ShiftJoint(_Model):
+    name: str
+    capacity: float
+    """C_i of eq. (4), Nm s"""
+    threshold: float
+    """tau_th,i of eq. (4), Nm"""
+    recovery_time: float | None
+    """C_i / r, s: the time constant of recovery (V falls to 37% in it); None when r = 0."""
+
+
+class ShiftAgent(_Model):
+    name: str
+    kind: AgentKind
+    recovery: float
+    """r of eq. (4), Nm"""
+    joints: list[ShiftJoint]
+    """Every joint whose fatigue is tracked, in the order `joints` of a cycle lists them."""
+    arms: dict[str, list[str]]
+    """TCP -> the joints of its arm: the agent's V (eq. 6) is the larger mean over its arms."""
+
+
+class ShiftSegment(_Model):
+    duration: float
+    """s"""
+    tau: dict[str, float]
+    """Nm on each joint carrying torque; a joint not named carries none."""
+
+
+class ShiftProfile(_Model):
+    """What one task done by one agent with one hand puts on its joints (eq. 4's input)."""
+
+    task: str
+    agent: str
+    hand: str | None
+    tcps: list[str]
+    segments: list[ShiftSegment]
+    """In order, from the task's start: the plan's step torques (a transport's path point by
+    point)."""
+
+
+class ShiftTask(_Model):
+    task: str
+    agent: str
+    hand: str | None
+    start: float
+    end: float
+    cost: float | None
+    """c(w, task) of eq. (7) with the fatigue the agent brings to it."""
+    V: float
+    """V at the task's end (eq. 6 over the arm or arms it is done with)."""
+    reason: str | None = None
+
+
+class ShiftMove(_Model):
+    """A task that changed agent from the cycle before, and the comparison that moved it."""
+
+    task: str
+    from_: str = Field(alias="from")
+    to: str
+    kept_cost: float | None
+    """The task's cost on its old agent had the previous cycle's plan been kept (from this
+    cycle's fatigue, along that plan's times)."""
+    new_cost: float | None
+    """Its cost on the new agent, in this cycle's plan."""
+    kept_V: float
+    new_V: float
+    why: str
+
+
+class ShiftSolver(_Model):
+    status: PlanStatus
+    iterations: int
+    converged: bool
+    wall_s: float
+    """Timing: not reproducible."""
+
+
+class ShiftCycle(_Model):
+    index: int
+    """1-based"""
+    start: float
+    end: float
+    makespan: float
+    allocation: dict[str, str]
+    """task -> agent"""
+    tasks: list[ShiftTask]
+    cost: float | None
+    reason: str | None = None
+    V: dict[str, float]
+    """agent -> V (eq. 6) at the cycle's end."""
+    V_start: dict[str, float]
+    peak: dict[str, float]
+    """agent -> the largest V during the cycle (at the end of a task's segment)."""
+    joints: dict[str, list[float]]
+    """agent -> V of every fatigue joint at the cycle's end, in the order of its `joints`."""
+    changed: bool
+    """The allocation differs from the cycle before's."""
+    solved: bool
+    """The allocation was solved for this cycle (else the one before was kept)."""
+    why: str
+    kept_cost: float | None = None
+    """With a new plan: what the previous plan would have cost from this cycle's fatigue."""
+    moves: list[ShiftMove] = Field(default_factory=list)
+    takt_missed: bool = False
+    solver: ShiftSolver | None = None
+
+
+class ShiftBreak(_Model):
+    start: float
+    end: float
+    rule: str
+
+
+class AgentSummary(_Model):
+    peak: float
+    mean: float
+    """Mean of V at the cycles' ends."""
+    end: float
+
+
+class ShiftSummary(_Model):
+    cycles_requested: int
+    cycles_completed: int
+    duration: float
+    """s from the shift's start to the last cycle's end."""
+    throughput_per_hour: float
+    V: dict[str, AgentSummary]
+    changes: int
+    """Cycles whose allocation differs from the cycle before's."""
+    missed_takt: list[int]
+    warnings: list[str]
+    stopped: str | None = None
+    """Why the shift ended before its last cycle."""
+    wall_s: float
+    """Timing: not reproducible."""
+
+
+class Shift(_Model):
+    format: Literal["rolecast-shift"] = FORMAT
+    version: Literal[1] = VERSION
+    spec: SpecRef
+    settings: ShiftSettings
+    agents: list[ShiftAgent]
+    profiles: list[ShiftProfile]
+    breaks: list[ShiftBreak]
+    cycles: list[ShiftCycle]
+    curve: dict[str, list[list[float]]]
+    """agent -> [t, V] along the shift: every task segment's end, every cycle's and break's ends,
+    and rest sampled at most a minute apart."""
+    summary: ShiftSummary
+
+    def to_json(self) -> str:
+        return self.model_dump_json(indent=2, by_alias=True) + "\n"
+
+
+class ShiftFileError(Exception):
+    """A shift file that cannot be used, said in words."""
+
+
+def shift_json_schema() -> dict[str, Any]:
+    """The JSON Schema of a version 1 shift file (`rolecast schema --shift`)."""
+    schema = Shift.model_json_schema(by_alias=True)
+    schema["$schema"] = "https://json-schema.org/draft/2020-12/schema"
+    schema["title"] = "rolecast shift, version 1"
+    return schema
