@@ -179,6 +179,8 @@ def build_parser() -> argparse.ArgumentParser:
     verify.set_defaults(run=cmd_verify)
 
     schema = sub.add_parser("schema", help="print the JSON Schema of the plan file")
+    schema.add_argument("--shift", action="store_true",
+                        help="the shift file's schema instead (rolecast shift -o)")
     schema.set_defaults(run=cmd_schema)
 
     run = sub.add_parser("run", help="execute a plan step by step in the terminal dashboard")
@@ -189,6 +191,11 @@ def build_parser() -> argparse.ArgumentParser:
     cache_sub = cache.add_subparsers(dest="cache", metavar="ACTION", required=True)
     clear = cache_sub.add_parser("clear", help="delete every cached reachability index")
     clear.set_defaults(run=cmd_cache_clear)
+
+    from compiler.cli.shift_commands import add_shift_command
+
+    add_shift_command(sub, _positive_int, _positive_float, _add_compute_options,
+                      _add_include_option)
 
     # Pictures of a plan: argparse only here, plotly and viser when a command runs.
     from compiler.cli.picture_commands import add_picture_commands

@@ -50,6 +50,11 @@ def cmd_verify(args: argparse.Namespace) -> int:
 def cmd_schema(args: argparse.Namespace) -> int:
     import json
 
+    if getattr(args, "shift", False):
+        from compiler.shift.model import shift_json_schema
+
+        print(json.dumps(shift_json_schema(), indent=2))
+        return ExitCode.OK
     from compiler.plan.read import plan_json_schema
 
     print(json.dumps(plan_json_schema(), indent=2))

@@ -146,7 +146,7 @@ class ShiftRecorder:
         out = []
         for task, agent, tcps in self._used:
             option = next(o for o in builder.options[(task, agent)] if o.tcps == tcps)
-            segments = []
+            segments: list[ShiftSegment] = []
             for step in option.steps:
                 if step.path:
                     segments.extend(ShiftSegment(duration=p.duration, tau=dict(p.tau))

@@ -156,11 +156,11 @@ def _record(team: Team, request: ShiftRequest, index: int, start: float, decisio
             if old is None or old == agent:
                 continue
             was, now = kept.cost_of(task, old), outcome.cost_of(task)
-            moves.append(ShiftMove(
-                task=task, from_=old, to=agent, kept_cost=was.total, new_cost=now.total,
-                kept_V=was.V, new_V=now.V,
-                why=(f"kept on {old} it would cost {_cost(was.total)} (V {was.V:.3f} at its "
-                     f"end); on {agent} it costs {_cost(now.total)} (V {now.V:.3f})")))
+            moves.append(ShiftMove.model_validate({
+                "task": task, "from": old, "to": agent, "kept_cost": was.total,
+                "new_cost": now.total, "kept_V": was.V, "new_V": now.V,
+                "why": (f"kept on {old} it would cost {_cost(was.total)} (V {was.V:.3f} at its "
+                        f"end); on {agent} it costs {_cost(now.total)} (V {now.V:.3f})")}))
     tasks = []
     for task, a in sorted(outcome.solution.assignment.items(),
                           key=lambda kv: (kv[1].start, kv[0])):

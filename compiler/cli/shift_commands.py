@@ -1,0 +1,121 @@
+"""`rolecast shift`: one assembly repeated for a shift, the team's fatigue carried from cycle to
+cycle (compiler.shift), printed as a per-cycle table, the moves and why, a summary and a chart of
+V over the shift; `-o SHIFT.json` keeps every number (docs/shift.md).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from typing import TYPE_CHECKING, Any
+
+from compiler.base.choices import ADAPT_MODES, AdaptMode
+from compiler.base.defaults import ExitCode
+from compiler.cli import common
+from compiler.cli.common import STDIN, UsageError
+
+if TYPE_CHECKING:
+    from compiler.shift.simulate import ShiftRequest
+
+
+def add_shift_command(sub: Any, positive_int: Any, positive_float: Any,
+                      compute_options: Any, include_option: Any) -> None:
+    """Register `rolecast shift` (argparse only: the pipeline loads when the command runs)."""
+    shift = sub.add_parser(
+        "shift", help="simulate a shift of repeated cycles, fatigue carried between them",
+        description="Simulate N consecutive cycles of the spec's assembly. Each agent's joint "
+        "fatigue (eq. 4) is carried from cycle to cycle and recovers while it waits, between "
+        "cycles and during breaks. --adapt cycle solves every cycle again from the fatigue it "
+        "starts with; threshold V only when some agent's V would pass V with the plan in "
+        "force; never keeps the first cycle's plan.")
+    shift.add_argument("spec")
+    shift.add_argument("--cycles", type=positive_int, required=True, metavar="N",
+                       help="cycles to simulate")
+    shift.add_argument("--takt", metavar="T", default=None,
+                       help="a cycle starts every T (180, 180 s, 3 min; default: back to back)")
+    shift.add_argument("--breaks", metavar="TEXT", default=None,
+                       help='breaks, e.g. "every 2 h for 15 min" or "at 4 h for 30 min"')
+    shift.add_argument("--adapt", nargs="+", metavar="MODE", default=None,
+                       help="never, cycle (default) or threshold V (0 < V < 1)")
+    shift.add_argument("-o", "--output", metavar="SHIFT.json", default=None,
+                       help="write the shift file (every cycle, V along the shift, the summary)")
+    shift.add_argument("--time-limit", type=positive_float, default=None,
+                       help="seconds for each solve (default: the spec's setting)")
+    compute_options(shift)
+    include_option(shift)
+    shift.set_defaults(run=cmd_shift)
+
+
+def _adapt(words: list[str] | None) -> tuple[AdaptMode, float | None]:
+    from compiler.base.defaults import SHIFT_ADAPT
+
+    if not words:
+        return SHIFT_ADAPT, None
+    mode, rest = words[0], words[1:]
+    if mode not in ADAPT_MODES:
+        raise UsageError(f"--adapt: expected one of {', '.join(ADAPT_MODES)}, got {mode!r}")
+    if mode != "threshold":
+        if rest:
+            raise UsageError(f"--adapt {mode} takes no value, got {' '.join(rest)!r}")
+        return mode, None
+    if len(rest) != 1:
+        raise UsageError("--adapt threshold needs one value V between 0 and 1, e.g. "
+                         "--adapt threshold 0.6")
+    try:
+        value = float(rest[0])
+    except ValueError:
+        raise UsageError(f"--adapt threshold: expected a number, got {rest[0]!r}") from None
+    if not 0.0 < value < 1.0:
+        raise UsageError(f"--adapt threshold: V is between 0 and 1 (not included), got "
+                         f"{rest[0]}")
+    return "threshold", value
+
+
+def request_of(args: argparse.Namespace) -> ShiftRequest:
+    """The shift asked for on the command line; a bad --takt or --breaks text is a SpecError at
+    its column in the argument."""
+    from compiler.shift.breaks import parse_breaks, parse_duration
+    from compiler.shift.simulate import ShiftRequest
+
+    adapt, threshold = _adapt(args.adapt)
+    takt = None if args.takt is None else parse_duration(args.takt)
+    breaks = () if args.breaks is None else parse_breaks(args.breaks)
+    return ShiftRequest(cycles=args.cycles, takt=takt, breaks=breaks, breaks_text=args.breaks,
+                        adapt=adapt, threshold=threshold, time_limit=args.time_limit)
+
+
+def cmd_shift(args: argparse.Namespace) -> int:
+    from compiler.base.atomic import check_writable
+    from compiler.base.diagnostics import SpecError, render_all
+    from compiler.cli.compile_commands import _analyse
+    from compiler.report.progress import ProgressBar
+    from compiler.report.shift import cycle_table, fatigue_chart, moves_text, summary_lines
+    from compiler.shift.files import write_shift
+    from compiler.shift.simulate import run_shift
+
+    try:
+        request = request_of(args)
+    except SpecError as error:  # a --takt or --breaks text: its own excerpt, exit 2
+        print(render_all(error), file=sys.stderr)
+        return ExitCode.USAGE
+    if args.output == STDIN:
+        raise UsageError("shift writes its file with -o SHIFT.json (a file: the tables go to "
+                         "standard output)")
+    if args.output is not None:
+        check_writable(args.output)
+    analysis = _analyse(args)
+    with ProgressBar() as bar:
+        shift = run_shift(analysis, request,
+                          progress=lambda done, total: bar("cycles", done, total))
+    console = common.console()
+    console.print(cycle_table(shift))
+    console.print(moves_text(shift), end="")
+    console.print()
+    for line in summary_lines(shift):
+        console.print(line, highlight=False)
+    console.print()
+    console.print(fatigue_chart(shift))
+    if args.output is not None:
+        write_shift(shift, args.output)
+        console.print(f"shift written to {args.output}", highlight=False)
+    return ExitCode.INVALID if shift.summary.stopped else ExitCode.OK
