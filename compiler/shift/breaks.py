@@ -28,7 +28,8 @@ BREAKS_ARGUMENT = "--breaks"
 TAKT_ARGUMENT = "--takt"
 
 UNITS = {"s": 1.0, "sec": 1.0, "second": 1.0, "seconds": 1.0, "min": 60.0, "minute": 60.0,
-         "minutes": 60.0, "h": 3600.0, "hr": 3600.0, "hour": 3600.0, "hours": 3600.0}
+         "minutes": 60.0, "mins": 60.0, "secs": 1.0, "h": 3600.0, "hr": 3600.0, "hrs": 3600.0,
+         "hour": 3600.0, "hours": 3600.0}
 """Units of time a break or a takt may be written in, to seconds."""
 SEPARATORS = {",", ";", "and"}
 

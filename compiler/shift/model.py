@@ -104,6 +104,8 @@ class ShiftTask(_Model):
     task: str
     agent: str
     hand: str | None
+    tcps: list[str]
+    """The TCPs it is done with: with `task` and `agent`, the key of its profile."""
     start: float
     end: float
     cost: float | None

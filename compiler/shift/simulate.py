@@ -165,7 +165,8 @@ def _record(team: Team, request: ShiftRequest, index: int, start: float, decisio
     for task, a in sorted(outcome.solution.assignment.items(),
                           key=lambda kv: (kv[1].start, kv[0])):
         cost = outcome.cost_of(task)
-        tasks.append(ShiftTask(task=task, agent=a.agent, hand=cost.hand, start=start + a.start,
+        tasks.append(ShiftTask(task=task, agent=a.agent, hand=cost.hand, tcps=list(cost.tcps),
+                               start=start + a.start,
                                end=start + a.end, cost=cost.total, V=cost.V,
                                reason=cost.reason if cost.total is None else None))
     infinite = outcome.infinite()
