@@ -187,11 +187,11 @@ def test_without_recovery_fatigue_never_decreases(cache: Path) -> None:
     shift = _shift(NO_RECOVERY, 6, breaks=parse_breaks("every 10 min for 5 min"))
     assert shift.breaks, "the breaks were taken (and still nobody recovers)"
     for agent, points in shift.curve.items():
-        values = [v for _, v in points]
-        assert all(b >= a - 1e-12 for a, b in zip(values, values[1:])), agent
-    for before, after in zip(shift.cycles, shift.cycles[1:]):
-        for agent, joints in after.joints.items():
-            assert all(b >= a - 1e-12 for a, b in zip(before.joints[agent], joints)), agent
+        values = np.array([v for _, v in points])
+        assert np.all(np.diff(values) >= -1e-12), agent
+    for agent in shift.curve:
+        ends = np.array([c.joints[agent] for c in shift.cycles])
+        assert np.all(np.diff(ends, axis=0) >= -1e-12), agent
 
 
 def test_a_long_break_brings_v_back_near_zero(cache: Path) -> None:
