@@ -50,6 +50,8 @@ def cycle_table(shift: Shift) -> Table:
     table.add_column("moved")
     for cycle in shift.cycles:
         plan = "solved" if cycle.solved else "kept"
+        if cycle.solver is not None and cycle.solver.status == "HEURISTIC":
+            plan += " (heuristic: degraded)"
         if cycle.takt_missed:
             plan += ", missed takt"
         table.add_row(
