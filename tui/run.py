@@ -22,7 +22,7 @@ from tui.screens import Job
 
 
 def _compile_job(run: RunTarget, resume: bool, sim: WorkerSim, seed: int | None,
-                 include: tuple[str, ...] = ()) -> Job:
+                 include: tuple[str, ...] = (), cycles: int | None = None) -> Job:
     def job(progress: Progress) -> RunStart:
         from compiler.base.atomic import WriteError
         from compiler.base.diagnostics import SpecError, render_all
@@ -33,14 +33,14 @@ def _compile_job(run: RunTarget, resume: bool, sim: WorkerSim, seed: int | None,
             raise RunLogError(render_all(error)) from None
         except WriteError as error:
             raise RunLogError(str(error)) from None
-        return run.start(plan, resume=resume, sim=sim, seed=seed)
+        return run.start(plan, resume=resume, sim=sim, seed=seed, cycles=cycles)
 
     return job
 
 
 def run_command(target: str, *, speed: float = 1.0, manual: bool = False, log: str | None = None,
                 resume: bool = False, seed: int | None = None,
-                include: Sequence[str] = ()) -> int:
+                include: Sequence[str] = (), cycles: int | None = None) -> int:
     """`rolecast run SPEC_OR_PLAN`: 0 when the dashboard is quit, 1 for a spec, plan or log
     problem, 2 for a file that is not there. Errors are printed to stderr as `rolecast: error:`
     lines (a spec's as `FILE:L:C: error:`), never as a traceback."""
@@ -59,14 +59,14 @@ def run_command(target: str, *, speed: float = 1.0, manual: bool = False, log: s
         if run.is_spec:
             _check_spec(run, target, tuple(include))
         if run.is_spec and not (resume and run.plan_path.is_file()):
-            app = make_app(job=_compile_job(run, resume, sim, seed, tuple(include)),
+            app = make_app(job=_compile_job(run, resume, sim, seed, tuple(include), cycles),
                            target=target, speed=speed)
         else:
             from compiler.execution.start import read_plan_to_run
 
             plan = (run.resumed_plan(tuple(include), f" (remove {run.log_path} to start again)")
                     if run.is_spec else read_plan_to_run(run.plan_path))
-            start = run.start(plan, resume=resume, sim=sim, seed=seed)
+            start = run.start(plan, resume=resume, sim=sim, seed=seed, cycles=cycles)
             app = make_app(start=start, speed=speed, target=target)
     except (PlanFileError, RunLogError) as error:
         print(f"rolecast: error: {error}", file=sys.stderr)
@@ -87,7 +87,8 @@ def run_command(target: str, *, speed: float = 1.0, manual: bool = False, log: s
     if session is not None:
         done, total = session.done_count()
         state = "done" if session.finished else "stopped (continue with --resume)"
-        print(f"rolecast run: {done}/{total} tasks, t = {session.clock:.1f} s, {state}; "
+        shift = f"cycle {session.cycle} of {session.cycles}, " if session.cycles > 1 else ""
+        print(f"rolecast run: {shift}{done}/{total} tasks, t = {session.clock:.1f} s, {state}; "
               f"log {run.log_path}")
     return app.return_code or ExitCode.OK
 

@@ -239,6 +239,8 @@ class StatusLine(_SessionStatic):
         else:
             text.append(f"▶ ×{self.speed:g}")
         text.append(f"   {done}/{total} tasks done")
+        if session.cycles > 1:
+            text.append(f"   cycle {session.cycle}/{session.cycles}")
         warnings = sum(1 for *_, w in session.pending_acks() if w)
         if warnings:
             text.append(f"   {render.WARNING} {warnings} gesture{'s' if warnings > 1 else ''} "

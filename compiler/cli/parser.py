@@ -62,6 +62,15 @@ def _positive_int(text: str) -> int:
     return value
 
 
+def _cycles(text: str) -> int:
+    from compiler.execution.runlog import MAX_CYCLES
+
+    value = _positive_int(text)
+    if value > MAX_CYCLES:
+        raise argparse.ArgumentTypeError(f"at most {MAX_CYCLES} cycles")
+    return value
+
+
 def add_run_arguments(run: argparse.ArgumentParser) -> None:
     """The arguments of `rolecast run` (and of `python -m tui`, which is the same command)."""
     run.add_argument("target", metavar="SPEC_OR_PLAN",
@@ -74,6 +83,9 @@ def add_run_arguments(run: argparse.ArgumentParser) -> None:
     run.add_argument("--resume", action="store_true", help="continue a run from its log")
     run.add_argument("--seed", type=int, default=None,
                      help="seed of the simulated worker's gestures")
+    run.add_argument("--shift", type=_cycles, default=None, metavar="N",
+                     help="run N cycles of the plan one after the other, fatigue carried between "
+                     "them (a shift; default 1)")
     _add_include_option(run)
     run.add_argument("--headless", action="store_true",
                      help="no dashboard: run to the end with the simulated worker, each event "

@@ -74,7 +74,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         from compiler.execution.headless import run_headless
 
         return int(run_headless(args.target, log=args.log, resume=args.resume, seed=args.seed,
-                                include=args.include))
+                                include=args.include, cycles=args.shift))
     if not (sys.stdout.isatty() and sys.stdin.isatty()):
         print("rolecast: error: run needs a terminal for its dashboard (standard input or "
               "output is not one); pass --headless to run the plan without it, events to "
@@ -84,4 +84,5 @@ def cmd_run(args: argparse.Namespace) -> int:
     from tui.run import run_command
 
     return int(run_command(args.target, speed=args.speed, manual=args.manual, log=args.log,
-                           resume=args.resume, seed=args.seed, include=args.include))
+                           resume=args.resume, seed=args.seed, include=args.include,
+                           cycles=args.shift))

@@ -45,7 +45,11 @@ def next_event(session: Session) -> Event | None:
     if group is not None:
         offer(session.clock, _start_or_reject(session, group))
     if not candidates and all(r.status is Status.DONE for r in session.runs.values()):
-        offer(session.clock, {"type": "end", "makespan": session.clock})
+        if session.cycle < session.cycles:  # a shift: the next cycle starts at once
+            offer(session.clock, {"type": "cycle", "index": session.cycle + 1,
+                                  "makespan": session.clock - session.cycle_starts[-1]})
+        else:
+            offer(session.clock, {"type": "end", "makespan": session.clock})
     if not candidates:
         return None
     return min(candidates, key=lambda c: c[:3])[3]
@@ -56,9 +60,11 @@ def _offer_gesture(session: Session, task: str, run: TaskRun, offer: Offer) -> N
     worker = session.gesture_by[task]
     sim, seed = session.sim, session.seed
     if sim.enabled:
-        missed = draw(seed, task, run.attempt, f"miss{run.gestures}") < sim.miss_rate
+        missed = draw(seed, task, run.attempt, _drawn(session, f"miss{run.gestures}")
+                      ) < sim.miss_rate
         if not missed:
-            delay = sim.delay * draw(seed, task, run.attempt, f"delay{run.gestures}")
+            delay = sim.delay * draw(seed, task, run.attempt,
+                                     _drawn(session, f"delay{run.gestures}"))
             offer(base + delay, {"type": "ack", "task": task, "by": "sim"})
             return
     elif run.gestures > 0:
@@ -69,6 +75,12 @@ def _offer_gesture(session: Session, task: str, run: TaskRun, offer: Offer) -> N
         "type": "warn", "task": task,
         "message": f"no gesture from {worker} for {task} after {waited:.0f} s",
     })
+
+
+def _drawn(session: Session, purpose: str) -> str:
+    """What a draw of the simulated worker is for: a shift's later cycles draw afresh (the same
+    gestures every cycle would be no worker), the first draws what a run of one cycle does."""
+    return purpose if session.cycle == 1 else f"{purpose}@{session.cycle}"
 
 
 def _startable(session: Session) -> tuple[str, ...] | None:
@@ -100,7 +112,8 @@ def _start_or_reject(session: Session, group: tuple[str, ...]) -> Event:
         for task in group:
             run = session.runs[task]
             if session.plan.agent(run.agent).is_human and not run.accepted:
-                if draw(session.seed, task, run.attempt, "reject") < sim.reject_rate:
+                if draw(session.seed, task, run.attempt, _drawn(session, "reject")
+                        ) < sim.reject_rate:
                     return {"type": "reject", "task": task, "agent": run.agent, "by": "sim"}
     return {"type": "start", "tasks": list(group)}
 

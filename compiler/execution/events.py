@@ -87,7 +87,7 @@ class TaskRun:
 
 
 PRIORITY = {"replan": 0, "replan_failed": 0, "done": 1, "await": 1, "ack": 1, "warn": 2,
-            "reject": 3, "start": 3, "end": 4}
+            "reject": 3, "start": 3, "cycle": 4, "end": 4}
 """Which of several events due at one time comes first (then the task's place in the plan)."""
 
 

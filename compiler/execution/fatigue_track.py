@@ -36,13 +36,23 @@ def interpolate(points: list[tuple[float, float]], t: float) -> float:
 class FatigueTracker:
     """V of every joint of every agent, committed up to `time`, and each agent's curve."""
 
-    def __init__(self, plan: Plan, team: Mapping[str, AgentFatigue], busy: Busy) -> None:
+    def __init__(self, plan: Plan, team: Mapping[str, AgentFatigue], busy: Busy,
+                 initial: Mapping[str, np.ndarray] | None = None) -> None:
+        """`initial`: every agent's fatigue joints at time 0 (in the order of its parameters'
+        joints); rest when not given."""
         self.plan = plan
         self.team = team
         self.busy = busy
         self.v = {a: np.zeros(len(f.params.joints)) for a, f in team.items()}
+        for agent, joints in (initial or {}).items():
+            given = np.asarray(joints, dtype=float)
+            if given.shape != self.v[agent].shape:
+                raise ValueError(f"{agent}: an initial fatigue state of {given.size} joints, "
+                                 f"its model has {self.v[agent].size}")
+            self.v[agent] = given
         self.time = 0.0
-        self.history: dict[str, list[tuple[float, float]]] = {a: [(0.0, 0.0)] for a in team}
+        self.history: dict[str, list[tuple[float, float]]] = {
+            a: [(0.0, self._mean(a, self.v[a]))] for a in team}
         """agent -> (t, V) at every event so far: the curve the dashboard draws."""
 
     def _segments(self, agent: str, t0: float, t1: float) -> list[tuple[float, np.ndarray | None]]:

@@ -21,7 +21,8 @@ from compiler.plan.model import PlanFileError
 
 
 def run_headless(target: str, *, log: str | None = None, resume: bool = False,
-                 seed: int | None = None, include: Sequence[str] = ()) -> int:
+                 seed: int | None = None, include: Sequence[str] = (),
+                 cycles: int | None = None) -> int:
     """0 when the run ended (or stopped where a person is needed), 1 for a plan or log problem,
     2 for a file that is not there. SpecError and WriteError reach the CLI's handlers."""
     if not Path(target).is_file():
@@ -36,7 +37,7 @@ def run_headless(target: str, *, log: str | None = None, resume: bool = False,
             run.check_spec(target, include)
             plan = (run.resumed_plan(include) if resume and run.plan_path.is_file()
                     else run.compiled_plan(include))
-        start = run.start(plan, resume=resume, sim=WorkerSim(), seed=seed)
+        start = run.start(plan, resume=resume, sim=WorkerSim(), seed=seed, cycles=cycles)
     except (PlanFileError, RunLogError) as error:
         print(f"rolecast: error: {error}", file=sys.stderr)
         return ExitCode.INVALID
@@ -55,6 +56,7 @@ def run_headless(target: str, *, log: str | None = None, resume: bool = False,
         print(f"rolecast run: {note}", file=sys.stderr)
     done, total = session.done_count()
     state = "done" if session.finished else "stopped: a person is needed (run the dashboard)"
-    print(f"rolecast run: {done}/{total} tasks, t = {session.clock:.1f} s, {state}; "
+    shift = f"cycle {session.cycle} of {session.cycles}, " if session.cycles > 1 else ""
+    print(f"rolecast run: {shift}{done}/{total} tasks, t = {session.clock:.1f} s, {state}; "
           f"log {run.log_path}", file=sys.stderr)
     return ExitCode.OK

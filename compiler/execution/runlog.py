@@ -47,6 +47,10 @@ LOG_FILE = VersionedJSON(
     other_version=f"run log version {{found!r}}; this rolecast reads {LOG_VERSION}")
 
 
+MAX_CYCLES = 100_000
+"""The most cycles a run's shift may have (`rolecast run --shift N`)."""
+
+
 class RunLogError(Exception):
     """A problem with a run log that the user can fix (wrong log, log in the way): exit 1."""
 
@@ -335,23 +339,27 @@ def open_run(
     seed: int | None,
     replan: Replan | None,
     name: str | None = None,
+    cycles: int | None = None,
 ) -> RunStart:
     """Start a run, or continue a killed one from its log with nothing lost and nothing twice.
 
-    A resumed run takes its seed and worker simulation from the log's header, not from the
-    command line: they decide the events, and the rest of the run must be the one that was cut.
+    A resumed run takes its seed, worker simulation and cycles (a shift's, `--shift N`) from the
+    log's header, not from the command line: they decide the events, and the rest of the run
+    must be the one that was cut. A run of one cycle writes no `cycles` into its header.
     """
     digest = plan_hash(plan)
     shown = name or Path(plan_path).name
     target = Path(log_path)
-    header = {"plan_sha256": digest, "plan": plan_path, "seed": 0 if seed is None else seed,
-              "sim": sim.to_dict()}
+    header: dict[str, Any] = {"plan_sha256": digest, "plan": plan_path,
+                              "seed": 0 if seed is None else seed, "sim": sim.to_dict()}
+    if cycles is not None and cycles > 1:
+        header["cycles"] = cycles
     if not resume or (target.is_file() and not log_in_the_way(target)):
         log = RunLog.create(target, header)
         notes = [f"{target} was empty (a run killed before its first line): started a new run "
                  "in it"] if resume else []
         session = Session(plan, sim=sim, seed=0 if seed is None else seed, replan=replan, log=log,
-                          name=shown)
+                          name=shown, cycles=cycles or 1)
         return RunStart(session, log, notes)
     handle = _open_regular(target)
     _lock(handle, target)  # before reading: nothing may write between the read and the resume
@@ -361,7 +369,7 @@ def open_run(
         except ReadError as error:
             raise RunLogError(f"{target}: cannot read the run log: {error.reason}") from None
         contents = _checked(parse_log(raw, target), target, digest)
-        session, notes = _replayed(plan, shown, contents, target, sim, seed, replan)
+        session, notes = _replayed(plan, shown, contents, target, sim, seed, replan, cycles)
     except BaseException:
         handle.close()
         raise
@@ -373,7 +381,8 @@ def open_run(
 
 
 def _replayed(plan: Plan, name: str, contents: LogContents, target: Path, sim: WorkerSim,
-              seed: int | None, replan: Replan | None) -> tuple[Session, list[str]]:
+              seed: int | None, replan: Replan | None, cycles: int | None = None
+              ) -> tuple[Session, list[str]]:
     """A Session with the log's events applied, and what the user should be told."""
     header = contents.header
     logged_seed = header.get("seed", 0)
@@ -390,7 +399,15 @@ def _replayed(plan: Plan, name: str, contents: LogContents, target: Path, sim: W
     if logged_sim != sim:
         how = "simulated worker" if logged_sim.enabled else "manual acknowledgements"
         notes.append(f"resuming with the log's {how} and its settings")
-    session = Session(plan, sim=logged_sim, seed=logged_seed, replan=replan, name=name)
+    logged_cycles = header.get("cycles", 1)
+    if type(logged_cycles) is not int or not 1 <= logged_cycles <= MAX_CYCLES:
+        raise RunLogError(f"{target}: the log's cycles {logged_cycles!r} is not a whole number "
+                          f"from 1 to {MAX_CYCLES}")
+    if cycles is not None and cycles != logged_cycles:
+        notes.append(f"resuming with the log's shift of {logged_cycles} cycle"
+                     f"{'s' if logged_cycles != 1 else ''} (not {cycles})")
+    session = Session(plan, sim=logged_sim, seed=logged_seed, replan=replan, name=name,
+                      cycles=logged_cycles)
     try:
         session.replay(contents.events)
     except (ReplayError, KeyError, TypeError, ValueError, AttributeError, IndexError,

@@ -10,11 +10,19 @@ clock where a run was stopped, `stop`), and one transition function serves the l
 replay of a log. A replan's event carries the whole new allocation, so a replay never runs the
 solver. The solver is injected (`Replan`), so this package imports neither it nor any UI; the
 plan it runs is the plan file's model (compiler.plan.model), the contract.
+
+A shift (`rolecast run --shift N`) is N cycles of the plan in one Session: when every task of a
+cycle is done, a `cycle` event starts the next one at that moment with the plan file's
+allocation again (its times moved to the cycle's start), and the fatigue tracker carries every
+joint's V across, recovering while an agent waits; the last cycle ends with `end`. The log holds
+the `cycle` events like any other, so a resume continues the shift where it was cut.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Mapping
+
+import numpy as np
 
 from compiler.execution import actions, clockwork, transitions
 from compiler.execution.allocation import Allocation, Replan, ReplanRequest
@@ -49,7 +57,11 @@ class Session:
         log: EventSink | None = None,
         on_event: Callable[[Event], None] | None = None,
         name: str = "plan",
+        cycles: int = 1,
+        initial_fatigue: Mapping[str, np.ndarray] | None = None,
     ) -> None:
+        if cycles < 1:
+            raise ValueError("a run has at least one cycle")
         self.plan = plan
         self.name = name
         """How the dashboard names the run (the plan file's name)."""
@@ -74,7 +86,13 @@ class Session:
         self.messages: list[str] = []
         self.runs: dict[str, TaskRun] = {}
         self._next: Event | None = None
-        self.fatigue_track = FatigueTracker(plan, team_of(plan), self._busy)
+        self.cycles = cycles
+        """Cycles of the plan this run carries out (a shift; 1 for one assembly)."""
+        self.cycle = 1
+        """The cycle under way, 1-based."""
+        self.cycle_starts: list[float] = [0.0]
+        """When each cycle so far started."""
+        self.fatigue_track = FatigueTracker(plan, team_of(plan), self._busy, initial_fatigue)
         self.history = self.fatigue_track.history
         self.set_allocation(Allocation.of_plan(plan))
 
@@ -99,6 +117,18 @@ class Session:
         self.order, self.gesture_by = structure.order, structure.gesture_by
         self.structure = structure
         self._next = None
+
+    def next_cycle(self) -> None:
+        """Start the next cycle now: every task pending again, on the plan file's allocation
+        with its times moved to the clock (the fatigue tracker carries on as it is)."""
+        plan = Allocation.of_plan(self.plan)
+        offset = self.clock
+        self.cycle += 1
+        self.cycle_starts.append(offset)
+        self.runs = {}
+        self.set_allocation(Allocation(
+            plan.chosen, {t: (a, s + offset, e + offset) for t, (a, s, e) in plan.tasks.items()},
+            plan.cost, plan.makespan))
 
     def forget_next(self) -> None:
         """The state changed: the next event is to be found again."""

@@ -113,9 +113,12 @@ class RunTarget:
         write_plan(plan, self.plan_path)
         return plan
 
-    def start(self, plan: Plan, *, resume: bool, sim: WorkerSim, seed: int | None) -> RunStart:
-        """The run opened (or resumed from its log), with what to tell the user about the plan."""
+    def start(self, plan: Plan, *, resume: bool, sim: WorkerSim, seed: int | None,
+              cycles: int | None = None) -> RunStart:
+        """The run opened (or resumed from its log), with what to tell the user about the plan.
+        `cycles`: a shift of that many cycles of the plan (`--shift N`)."""
         start = open_run(plan, plan_path=str(self.plan_path), log_path=self.log_path,
-                         resume=resume, sim=sim, seed=seed, replan=SolverReplan(plan))
+                         resume=resume, sim=sim, seed=seed, replan=SolverReplan(plan),
+                         cycles=cycles)
         start.notes.extend(solver_notes(plan))
         return start

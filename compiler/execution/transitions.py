@@ -107,7 +107,20 @@ def _on_accept(session: Session, event: Event) -> None:
 
 def _on_end(session: Session, event: Event) -> None:
     session.finished = True
-    session.messages.append(f"✓ assembly done at {session.clock:.1f} s")
+    shift = f" (the shift's {session.cycles} cycles)" if session.cycles > 1 else ""
+    session.messages.append(f"✓ assembly done at {session.clock:.1f} s{shift}")
+
+
+def _on_cycle(session: Session, event: Event) -> None:
+    """A cycle of a shift is done and the next starts (Session.next_cycle)."""
+    index = event.get("index")
+    if index != session.cycle + 1 or session.cycle >= session.cycles or not all(
+            r.status is Status.DONE for r in session.runs.values()):
+        raise ReplayError(f"event {event.get('n')} starts cycle {index} while cycle "
+                          f"{session.cycle} of {session.cycles} is under way")
+    session.messages.append(f"✓ cycle {session.cycle} of {session.cycles} done at "
+                            f"{session.clock:.1f} s; cycle {index} starts")
+    session.next_cycle()
 
 
 def _on_stop(session: Session, event: Event) -> None:
@@ -117,6 +130,6 @@ def _on_stop(session: Session, event: Event) -> None:
 _HANDLERS: dict[str, Callable[[Session, Event], None]] = {
     "start": _on_start, "done": _on_done, "await": _on_await, "ack": _on_ack, "warn": _on_warn,
     "reject": _on_reject, "replan": _on_replan, "replan_failed": _on_replan_failed,
-    "accept": _on_accept, "end": _on_end, "stop": _on_stop,
+    "accept": _on_accept, "end": _on_end, "stop": _on_stop, "cycle": _on_cycle,
 }
 """Every event type a run log holds, and what it does."""
