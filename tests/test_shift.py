@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 import pytest
+from pictures_helpers import figures_of
 
 from compiler.shift.breaks import parse_breaks
 from compiler.shift.files import read_shift
@@ -61,13 +62,13 @@ def _shift(spec: Path, cycles: int, **request: Any) -> Shift:
 
 @pytest.fixture(scope="module")
 def frame_shift(cache: Path, tmp_path_factory: pytest.TempPathFactory
-                ) -> tuple[subprocess.CompletedProcess[str], dict[str, Any]]:
+                ) -> tuple[subprocess.CompletedProcess[str], dict[str, Any], Path]:
     """The issue's own command: the paper's frame, 40 cycles, adapted every cycle."""
     out = tmp_path_factory.mktemp("shift") / "frame.shift.json"
     done = _rolecast("shift", str(FRAME), "--cycles", "40", "--adapt", "cycle", "-o", str(out),
                      cache=cache)
     assert done.returncode == 0, done.stderr
-    return done, json.loads(out.read_text())
+    return done, json.loads(out.read_text()), out
 
 
 # -- the reference: eq. (4) integrated along the shift's timeline ---------------------------------
@@ -132,10 +133,10 @@ def _eq6(agent: dict[str, Any], v: np.ndarray) -> float:
 
 
 def test_v_over_forty_cycles_is_eq_4_integrated_along_the_shift(
-        frame_shift: tuple[subprocess.CompletedProcess[str], dict[str, Any]]) -> None:
+        frame_shift: tuple[subprocess.CompletedProcess[str], dict[str, Any], Path]) -> None:
     """The Done-when check: every joint's V and every agent's V at every cycle's end, as this
     test integrates them, are the shift's."""
-    _, data = frame_shift
+    _, data, _ = frame_shift
     assert len(data["cycles"]) == 40
     reference = _reference(data)
     for agent in data["agents"]:
@@ -148,8 +149,8 @@ def test_v_over_forty_cycles_is_eq_4_integrated_along_the_shift(
 
 
 def test_the_command_prints_the_table_the_summary_and_the_chart(
-        frame_shift: tuple[subprocess.CompletedProcess[str], dict[str, Any]]) -> None:
-    done, data = frame_shift
+        frame_shift: tuple[subprocess.CompletedProcess[str], dict[str, Any], Path]) -> None:
+    done, data, out = frame_shift
     out = done.stdout
     assert "Cycles of the shift" in out
     assert "cycles completed: 40 of 40" in out
@@ -165,10 +166,27 @@ def test_the_command_prints_the_table_the_summary_and_the_chart(
     assert "Traceback" not in done.stderr
 
 
+def test_the_plot_beside_the_file_draws_the_files_own_curve_and_cycles(
+        frame_shift: tuple[subprocess.CompletedProcess[str], dict[str, Any], Path]) -> None:
+    done, data, out = frame_shift
+    assert "its plot to" in done.stdout
+    page = out.with_name("frame.shift.html").read_text()
+    assert "<script src" not in page  # offline: plotly is inlined
+    charts = figures_of(page)
+    lines = {t["meta"]["agent"]: t for t in charts["chart-shift-fatigue"]["data"]
+             if t.get("meta", {}).get("role") == "V"}
+    assert set(lines) == {a["name"] for a in data["agents"]}
+    for agent, points in data["curve"].items():
+        assert lines[agent]["y"] == [v for _, v in points]
+        assert lines[agent]["x"] == pytest.approx([t / 3600 for t, _ in points])
+    cost = next(t for t in charts["chart-shift-cycles"]["data"] if t["meta"]["role"] == "cost")
+    assert cost["y"] == [c["cost"] for c in data["cycles"]]
+
+
 def test_the_shift_file_reads_back_and_matches_its_schema(
-        frame_shift: tuple[subprocess.CompletedProcess[str], dict[str, Any]], tmp_path: Path,
+        frame_shift: tuple[subprocess.CompletedProcess[str], dict[str, Any], Path], tmp_path: Path,
         cache: Path) -> None:
-    _, data = frame_shift
+    _, data, _ = frame_shift
     path = tmp_path / "again.json"
     path.write_text(json.dumps(data))
     shift = read_shift(path)

@@ -1,6 +1,7 @@
 """`rolecast shift`: one assembly repeated for a shift, the team's fatigue carried from cycle to
 cycle (compiler.shift), printed as a per-cycle table, the moves and why, a summary and a chart of
-V over the shift; `-o SHIFT.json` keeps every number (docs/shift.md).
+V over the shift; `-o SHIFT.json` keeps every number (docs/shift.md), and SHIFT.html beside it
+draws them (compiler.pictures.shift_html).
 """
 
 from __future__ import annotations
@@ -38,7 +39,8 @@ def add_shift_command(sub: Any, positive_int: Any, positive_float: Any,
     shift.add_argument("--adapt", nargs="+", metavar="MODE", default=None,
                        help="never, cycle (default) or threshold V (0 < V < 1)")
     shift.add_argument("-o", "--output", metavar="SHIFT.json", default=None,
-                       help="write the shift file (every cycle, V along the shift, the summary)")
+                       help="write the shift file (every cycle, V along the shift, the summary) "
+                       "and its plot beside it, SHIFT.html")
     shift.add_argument("--time-limit", type=positive_float, default=None,
                        help="seconds for each solve (default: the spec's setting)")
     compute_options(shift)
@@ -102,7 +104,10 @@ def cmd_shift(args: argparse.Namespace) -> int:
         raise UsageError("shift writes its file with -o SHIFT.json (a file: the tables go to "
                          "standard output)")
     if args.output is not None:
+        from compiler.pictures.shift_html import plot_path
+
         check_writable(args.output)
+        check_writable(plot_path(args.output))
     analysis = _analyse(args)
     with ProgressBar() as bar:
         shift = run_shift(analysis, request,
@@ -116,6 +121,10 @@ def cmd_shift(args: argparse.Namespace) -> int:
     console.print()
     console.print(fatigue_chart(shift))
     if args.output is not None:
+        from compiler.pictures.shift_html import plot_path, write_shift_html
+
         write_shift(shift, args.output)
-        console.print(f"shift written to {args.output}", highlight=False)
+        write_shift_html(shift, plot_path(args.output))
+        console.print(f"shift written to {args.output}, its plot to {plot_path(args.output)}",
+                      highlight=False)
     return ExitCode.INVALID if shift.summary.stopped else ExitCode.OK

@@ -160,7 +160,8 @@ def _record(team: Team, request: ShiftRequest, index: int, start: float, decisio
                 "task": task, "from": old, "to": agent, "kept_cost": was.total,
                 "new_cost": now.total, "kept_V": was.V, "new_V": now.V,
                 "why": (f"kept on {old} it would cost {_cost(was.total)} (V {was.V:.3f} at its "
-                        f"end); on {agent} it costs {_cost(now.total)} (V {now.V:.3f})")}))
+                        f"end); on {agent} it costs {_cost(now.total)} (V {now.V:.3f})"
+                        + _dearer(was.total, now.total))}))
     tasks = []
     for task, a in sorted(outcome.solution.assignment.items(),
                           key=lambda kv: (kv[1].start, kv[0])):
@@ -191,6 +192,14 @@ def _record(team: Team, request: ShiftRequest, index: int, start: float, decisio
                            converged=solver.converged, wall_s=decision.wall_s)
         if decision.solved else None,
     )
+
+
+def _dearer(kept: float | None, new: float | None) -> str:
+    """When a moved task costs more on its new agent: what the move buys instead."""
+    if new is None or (kept is not None and new <= kept):
+        return ""
+    return ("; dearer on its own, but the cycle is cheaper: the rest it gives its old agent "
+            "lowers the cost of its other tasks")
 
 
 def _cost(value: float | None) -> str:
