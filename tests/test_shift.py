@@ -304,3 +304,26 @@ def test_a_bad_argument_is_a_clear_error(args: list[str], expected: str, cache: 
     assert done.returncode == 2, done.stderr
     assert expected in done.stderr
     assert "Traceback" not in done.stderr
+
+
+def test_the_command_takes_a_takt_breaks_and_a_threshold(cache: Path, tmp_path: Path) -> None:
+    out = tmp_path / "t.shift.json"
+    done = _rolecast("shift", str(TIRED), "--cycles", "12", "--takt", "3.5 min", "--breaks",
+                     "every 30 min for 10 min", "--adapt", "threshold", "0.7", "-o", str(out),
+                     cache=cache)
+    assert done.returncode == 0, done.stderr
+    shift = read_shift(out)
+    assert shift.settings.takt == 210.0 and shift.settings.threshold == 0.7
+    assert shift.settings.breaks == "every 30 min for 10 min"
+    # due at 30 min during cycle 9 (1680-1860 s): taken when it ends, not at the next slot
+    assert [(b.start, b.end) for b in shift.breaks] == [(1860.0, 2460.0)]
+    starts = [c.start for c in shift.cycles]
+    assert starts[:9] == [210.0 * k for k in range(9)] and starts[9] == 2460.0
+    # the plan is kept while it keeps every V under the threshold, and solved again once not
+    kept = [c for c in shift.cycles[1:] if not c.solved]
+    again = [c for c in shift.cycles[1:] if c.solved]
+    assert kept and again
+    assert all(v <= 0.7 for c in kept for v in c.peak.values())
+    assert all("would rise over 0.7" in c.why for c in again)
+    assert "breaks taken: 1" in done.stdout and "(adapt threshold 0.7)" in done.stdout
+    assert out.with_name("t.shift.html").is_file()

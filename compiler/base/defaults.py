@@ -75,6 +75,9 @@ REPLAN_TIME_LIMIT = 10.0
 
 SHIFT_ADAPT: AdaptMode = "cycle"
 """A shift re-solves every cycle from the team's fatigue unless told otherwise."""
+MAX_CYCLES = 100_000
+"""The most cycles a shift may have (`rolecast shift --cycles`, `rolecast run --shift`): more
+than a year of three-minute cycles, and a bound on what a run log's header may ask for."""
 SHIFT_NEAR_ONE = 0.95
 """V at a cycle's start from which a shift warns that an agent no longer recovers: |log(1 - V)|
 is then 3 or more, and each further cycle only brings it nearer 1 (docs/shift.md)."""

@@ -62,8 +62,9 @@ def _positive_int(text: str) -> int:
     return value
 
 
-def _cycles(text: str) -> int:
-    from compiler.execution.runlog import MAX_CYCLES
+def cycles(text: str) -> int:
+    """A number of cycles of a shift: 1 to MAX_CYCLES."""
+    from compiler.base.defaults import MAX_CYCLES
 
     value = _positive_int(text)
     if value > MAX_CYCLES:
@@ -83,7 +84,7 @@ def add_run_arguments(run: argparse.ArgumentParser) -> None:
     run.add_argument("--resume", action="store_true", help="continue a run from its log")
     run.add_argument("--seed", type=int, default=None,
                      help="seed of the simulated worker's gestures")
-    run.add_argument("--shift", type=_cycles, default=None, metavar="N",
+    run.add_argument("--shift", type=cycles, default=None, metavar="N",
                      help="run N cycles of the plan one after the other, fatigue carried between "
                      "them (a shift; default 1)")
     _add_include_option(run)
@@ -206,7 +207,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     from compiler.cli.shift_commands import add_shift_command
 
-    add_shift_command(sub, _positive_int, _positive_float, _add_compute_options,
+    add_shift_command(sub, cycles, _positive_float, _add_compute_options,
                       _add_include_option)
 
     # Pictures of a plan: argparse only here, plotly and viser when a command runs.

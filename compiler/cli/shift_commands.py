@@ -19,7 +19,7 @@ if TYPE_CHECKING:
     from compiler.shift.simulate import ShiftRequest
 
 
-def add_shift_command(sub: Any, positive_int: Any, positive_float: Any,
+def add_shift_command(sub: Any, cycles: Any, positive_float: Any,
                       compute_options: Any, include_option: Any) -> None:
     """Register `rolecast shift` (argparse only: the pipeline loads when the command runs)."""
     shift = sub.add_parser(
@@ -30,7 +30,7 @@ def add_shift_command(sub: Any, positive_int: Any, positive_float: Any,
         "starts with; threshold V only when some agent's V would pass V with the plan in "
         "force; never keeps the first cycle's plan.")
     shift.add_argument("spec")
-    shift.add_argument("--cycles", type=positive_int, required=True, metavar="N",
+    shift.add_argument("--cycles", type=cycles, required=True, metavar="N",
                        help="cycles to simulate")
     shift.add_argument("--takt", metavar="T", default=None,
                        help="a cycle starts every T (180, 180 s, 3 min; default: back to back)")

@@ -32,6 +32,7 @@ from pathlib import Path
 from typing import IO, Any
 
 from compiler.base.atomic import fsync_directory
+from compiler.base.defaults import MAX_CYCLES
 from compiler.base.formats import FormatError, VersionedJSON
 from compiler.base.safe_read import LOG_LIMIT, JSONError, ReadError, load_json, read_bytes
 from compiler.execution.allocation import Replan
@@ -45,10 +46,6 @@ LOG_FILE = VersionedJSON(
     LOG_FORMAT, LOG_VERSION, not_json="not a rolecast run log (header: {error})",
     not_this=f"not a rolecast run log (no '{LOG_FORMAT}' header)",
     other_version=f"run log version {{found!r}}; this rolecast reads {LOG_VERSION}")
-
-
-MAX_CYCLES = 100_000
-"""The most cycles a run's shift may have (`rolecast run --shift N`)."""
 
 
 class RunLogError(Exception):
