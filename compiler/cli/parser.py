@@ -62,6 +62,16 @@ def _positive_int(text: str) -> int:
     return value
 
 
+def cycles(text: str) -> int:
+    """A number of cycles of a shift: 1 to MAX_CYCLES."""
+    from compiler.base.defaults import MAX_CYCLES
+
+    value = _positive_int(text)
+    if value > MAX_CYCLES:
+        raise argparse.ArgumentTypeError(f"at most {MAX_CYCLES} cycles")
+    return value
+
+
 def add_run_arguments(run: argparse.ArgumentParser) -> None:
     """The arguments of `rolecast run` (and of `python -m tui`, which is the same command)."""
     run.add_argument("target", metavar="SPEC_OR_PLAN",
@@ -74,6 +84,9 @@ def add_run_arguments(run: argparse.ArgumentParser) -> None:
     run.add_argument("--resume", action="store_true", help="continue a run from its log")
     run.add_argument("--seed", type=int, default=None,
                      help="seed of the simulated worker's gestures")
+    run.add_argument("--shift", type=cycles, default=None, metavar="N",
+                     help="run N cycles of the plan one after the other, fatigue carried between "
+                     "them (a shift; default 1)")
     _add_include_option(run)
     run.add_argument("--headless", action="store_true",
                      help="no dashboard: run to the end with the simulated worker, each event "
@@ -181,6 +194,8 @@ def build_parser() -> argparse.ArgumentParser:
     verify.set_defaults(run=cmd_verify)
 
     schema = sub.add_parser("schema", help="print the JSON Schema of the plan file")
+    schema.add_argument("--shift", action="store_true",
+                        help="the shift file's schema instead (rolecast shift -o)")
     schema.set_defaults(run=cmd_schema)
 
     run = sub.add_parser("run", help="execute a plan step by step in the terminal dashboard")
@@ -191,6 +206,11 @@ def build_parser() -> argparse.ArgumentParser:
     cache_sub = cache.add_subparsers(dest="cache", metavar="ACTION", required=True)
     clear = cache_sub.add_parser("clear", help="delete every cached reachability index")
     clear.set_defaults(run=cmd_cache_clear)
+
+    from compiler.cli.shift_commands import add_shift_command
+
+    add_shift_command(sub, cycles, _positive_float, _add_compute_options,
+                      _add_include_option)
 
     # Pictures of a plan: argparse only here, plotly and viser when a command runs.
     from compiler.cli.picture_commands import add_picture_commands
