@@ -42,6 +42,7 @@ from compiler.cost.chains import (
     payload_exceeded,
     rpy_of,
     targets,
+    torque_over_limit,
 )
 from compiler.cost.effort import TaskEffort, joint_parameters, step_fatigue
 from compiler.cost.hands import HandOption, merge_reasons, pick_hand
@@ -71,6 +72,7 @@ class CostBuilder:
         self.options: dict[tuple[str, str], list[HandOption]] = {}
         """Every hand option of every (task, agent), its torque profile kept for `recost`."""
         self._configurations: dict[tuple[object, ...], list[dict[str, float]]] = {}
+        self._effort_limits: dict[str, dict[str, float]] = {}
 
     # -- one (task, agent) -------------------------------------------------------------------------
 
@@ -217,6 +219,15 @@ class CostBuilder:
                 q, count, score = found
                 tau = self.kin.torques(agent.name, q, tcps, load, force)
                 kept = {j: v for j, v in tau.items() if j in arm_set or v != 0.0}
+                over = torque_over_limit(tau, self._limits(agent.name))
+                if over is not None:
+                    complete = False
+                    where = (f"pose {target.pose}" if target.pose is not None
+                             else f"path point {target.index} of {target.count}")
+                    joint, value, limit = over
+                    option.reasons.append(
+                        f"{use.skill} at {where} needs {value:.4g} Nm at {joint}, over its "
+                        f"effort limit of {limit:g} Nm, for {agent.name}{{hand}}")
                 vector = np.zeros(len(params.joints))
                 for joint, value in tau.items():
                     vector[index[joint]] = value
@@ -247,6 +258,12 @@ class CostBuilder:
             profile = fatigue.Profile(params.joints, tuple(segments))
             option.effort = TaskEffort(profile, arms, tuple(step_ends))
         return option
+
+    def _limits(self, agent: str) -> dict[str, float]:
+        """The effort limits of the agent's tracked joints, read once per agent."""
+        if agent not in self._effort_limits:
+            self._effort_limits[agent] = self.kin.effort_limits(agent)
+        return self._effort_limits[agent]
 
     def _reach_stats(self, agent: Agent, pose: str, tcps: Sequence[str]) -> tuple[int, int]:
         """(R, N) at a pose: the hand's, or with both hands the one that reaches less."""

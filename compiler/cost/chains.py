@@ -8,7 +8,8 @@ torques taken at TRANSPORT_SAMPLES points (the part turning evenly when both end
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -45,6 +46,24 @@ def payload_exceeded(task: Task, agent: Agent, spec: Spec, graph: AndOrGraph) ->
             return (f"{use.skill} holds {load:g} kg, more than {agent.name}'s payload of "
                     f"{agent.payload:g} kg")
     return None
+
+
+def torque_over_limit(tau: Mapping[str, float],
+                      limits: Mapping[str, float]) -> tuple[str, float, float] | None:
+    """(joint, |tau|, limit) of the joint most over its effort limit, or None.
+
+    Eq. (6) averages fatigue over the chain's joints, so a torque no motor or muscle can give
+    saturates one joint and leaves V short of 1: the cost would stay finite. The limit is the
+    URDF's `effort` (a robot's rated torque; for a person the peak isometric moment the human
+    model carries); a joint without one (0 or absent) has no limit to break.
+    """
+    worst: tuple[str, float, float] | None = None
+    for joint, value in tau.items():
+        limit = limits.get(joint, 0.0)
+        if limit > 0.0 and math.isfinite(limit) and abs(value) > limit and (
+                worst is None or abs(value) / limit > worst[1] / worst[2]):
+            worst = (joint, abs(value), limit)
+    return worst
 
 
 def nearest_pose(chain: Sequence[SkillUse], index: int, direction: int) -> str | None:

@@ -304,12 +304,29 @@ def _torques(task: str, agent: str, cost: AgentTaskCost, body: _Body,
             except KeyError:
                 continue  # reported by the configuration check
             for joint, value in stated.items():
+                limit = _effort_limit(body, joint)
+                if limit is not None and abs(value) > limit * (1.0 + TORQUE_TOL):
+                    out.append(Violation("torque", f"'{task}' on '{agent}', {step.skill} at "
+                                         f"{what}: tau of {joint} is {value:.6g} Nm, over its "
+                                         f"effort limit of {limit:g} Nm, yet the cost is finite"))
                 want = expected.get(joint)
                 if want is None or abs(want - value) > TORQUE_TOL * (1.0 + abs(want)):
                     out.append(Violation("torque", f"'{task}' on '{agent}', {step.skill} at {what}:"
                                          f" tau of {joint} is {value:.6g} Nm, J^T f at q gives "
                                          f"{want if want is None else round(want, 6)} Nm"))
     return out
+
+
+def _effort_limit(body: _Body, joint: str) -> float | None:
+    """The model's effort limit of a joint (the URDF's `effort`), None where it has none."""
+    model = body.model
+    if not model.existJointName(joint):
+        return None
+    jid = model.getJointId(joint)
+    if model.nvs[jid] != 1:
+        return None
+    limit = float(model.effortLimit[model.idx_vs[jid]])
+    return limit if limit > 0.0 and math.isfinite(limit) else None
 
 
 # -- fatigue ------------------------------------------------------------------------------------
