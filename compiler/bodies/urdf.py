@@ -102,6 +102,8 @@ def clean_urdf(text: str, source: str = "URDF") -> str:
                 f"{source}: {kind} joint '{name}' has no <limit>",
                 'add <limit lower="..." upper="..." effort="..." velocity="..."/>',
             )
+        if kind in MOVABLE:
+            _check_motion(joint, name, kind, source)
         movable += kind in MOVABLE
     if movable == 0:
         raise ModelError(
@@ -109,6 +111,23 @@ def clean_urdf(text: str, source: str = "URDF") -> str:
             "reachability needs at least one revolute, continuous or prismatic joint",
         )
     return ET.tostring(root, encoding="unicode")
+
+
+def _check_motion(joint: ET.Element, name: str, kind: str, source: str) -> None:
+    """What pinocchio takes without a word and turns into NaN or an empty range: an axis of
+    zero length (its unit vector is 0/0) and a lower limit above the upper one."""
+    axis = joint.find("axis")
+    if axis is not None and axis.get("xyz") is not None:
+        values = [float(v) for v in str(axis.get("xyz")).split()]
+        if len(values) != 3 or not all(math.isfinite(v) for v in values) or not any(values):
+            raise ModelError(f"{source}: joint '{name}': <axis xyz=\"{axis.get('xyz')}\"> is "
+                             "not a direction", "give three numbers, not all zero, e.g. 0 0 1")
+    limit = joint.find("limit")
+    if limit is not None and kind != "continuous":
+        lower, upper = float(limit.get("lower", "0")), float(limit.get("upper", "0"))
+        if lower > upper:
+            raise ModelError(f"{source}: joint '{name}': its lower limit {lower:g} is above its "
+                             f"upper limit {upper:g}")
 
 
 def _check_tree(root: ET.Element, source: str) -> None:

@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO, Any
 
-from compiler.base.atomic import fsync_directory
+from compiler.base.atomic import WriteError, fsync_directory
 from compiler.base.defaults import MAX_CYCLES
 from compiler.base.formats import FormatError, VersionedJSON
 from compiler.base.safe_read import LOG_LIMIT, JSONError, ReadError, load_json, read_bytes
@@ -308,9 +308,14 @@ class RunLog:
         self._write(_encode(event))
 
     def _write(self, data: bytes) -> None:
-        self._file.write(data)
-        self._file.flush()
-        os.fsync(self._file.fileno())
+        """One line on disk, or WriteError: a full disk or a file that takes no writes (a
+        device) is the user's to fix, said as one line, not an internal error."""
+        try:
+            self._file.write(data)
+            self._file.flush()
+            os.fsync(self._file.fileno())
+        except OSError as error:
+            raise WriteError(self.path, (error.strerror or str(error)).lower()) from None
 
     def close(self) -> None:
         if not self._file.closed:

@@ -25,6 +25,7 @@ import numpy as np
 import pinocchio as pin
 
 from compiler.bodies.kinematics import AgentModel
+from compiler.bodies.urdf import ModelError
 
 ROBOT_RADIUS = 0.045
 """m: a robot link drawn as a stick"""
@@ -121,6 +122,23 @@ def _ball(centre: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndarray]:
     return _placed(trimesh.creation.icosphere(subdivisions=2, radius=radius), matrix)
 
 
+def _numbers(shape: ET.Element, attribute: str, count: int, where: str) -> list[float]:
+    """A visual's size attribute as `count` finite non-negative numbers (absent: zeros).
+    pinocchio never reads visuals, so `check` and `compile` accept what only the view draws:
+    a bad one is the URDF's mistake, said as one, not a crash of the view."""
+    text = shape.get(attribute)
+    if text is None:
+        return [0.0] * count
+    try:
+        values = [float(v) for v in text.split()]
+    except ValueError:
+        values = []
+    if len(values) != count or not all(math.isfinite(v) and v >= 0.0 for v in values):
+        raise ModelError(f"{where}: <{shape.tag} {attribute}=\"{text}\"> is not {count} "
+                         f"non-negative number{'s' if count > 1 else ''}")
+    return values
+
+
 def _visuals(link: ET.Element, folder: Path | None,
              notes: list[str]) -> list[tuple[np.ndarray, np.ndarray]] | None:
     """The link's visual geometry in its frame; None when it has none we can draw."""
@@ -132,16 +150,19 @@ def _visuals(link: ET.Element, folder: Path | None,
         if geometry is None or len(geometry) == 0:
             continue
         shape, origin = geometry[0], _origin(visual.find("origin"))
+        where = f"link {link.get('name')}"
         if shape.tag == "box":
-            size = [float(v) for v in (shape.get("size") or "0 0 0").split()]
+            size = _numbers(shape, "size", 3, where)
             parts.append(_placed(trimesh.creation.box(extents=size), origin))
         elif shape.tag == "cylinder":
-            parts.append(_placed(trimesh.creation.cylinder(
-                radius=float(shape.get("radius", "0")), height=float(shape.get("length", "0")),
-                sections=24), origin))
+            (radius,), (length,) = (_numbers(shape, "radius", 1, where),
+                                    _numbers(shape, "length", 1, where))
+            parts.append(_placed(trimesh.creation.cylinder(radius=radius, height=length,
+                                                           sections=24), origin))
         elif shape.tag == "sphere":
-            parts.append(_placed(trimesh.creation.icosphere(
-                subdivisions=2, radius=float(shape.get("radius", "0"))), origin))
+            (radius,) = _numbers(shape, "radius", 1, where)
+            parts.append(_placed(trimesh.creation.icosphere(subdivisions=2, radius=radius),
+                                 origin))
         elif shape.tag == "mesh":
             found = _mesh_file(shape.get("filename", ""), folder)
             if found is None:
@@ -227,5 +248,8 @@ def link_shapes(urdf: str, kind: str, folder: Path | None = None,
 def body(name: str, kind: str, model: AgentModel, urdf: str, base: np.ndarray,
          folder: Path | None = None) -> Body:
     notes: list[str] = []
-    shapes = link_shapes(urdf, kind, folder, notes)
+    try:
+        shapes = link_shapes(urdf, kind, folder, notes)
+    except ModelError as error:
+        raise ModelError(f"the URDF of agent '{name}': {error}") from None
     return Body(name, kind, model, base, shapes, notes)
