@@ -93,3 +93,37 @@ def test_a_log_that_takes_no_writes_is_one_line(tmp_path: Path) -> None:
     assert done.returncode == 1, done.stderr
     assert "rolecast: error: cannot write /proc/self/status:" in done.stderr
     assert "internal error" not in done.stderr
+
+
+def test_view_of_a_plan_that_does_not_verify_says_so_first(tmp_path: Path) -> None:
+    import json
+    import signal
+    import socket
+
+    plan = tmp_path / "frame.plan.json"
+    made = _rolecast("compile", str(ROOT / "examples" / "aluminium_frame.asm"), "-o", str(plan),
+                     cwd=tmp_path)
+    assert made.returncode == 0, made.stderr
+    data = json.loads(plan.read_text(encoding="utf-8"))
+    (hold,) = [t for t in data["tasks"] if t["name"] == "hold_lp"]
+    step = hold["costs"]["cobot"]["steps"][0]
+    step["reach"]["q"] = {joint: 0.0 for joint in step["reach"]["q"]}  # a posture made up
+    plan.write_text(json.dumps(data), encoding="utf-8")
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        port = probe.getsockname()[1]
+    view = subprocess.Popen(
+        [sys.executable, "-m", "compiler.cli", "view", str(plan), "--no-browser", "--port",
+         str(port)], cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        env={"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin",
+             "ROLECAST_CACHE_DIR": str(tmp_path / "cache")})
+    try:
+        assert view.stdout is not None
+        line = view.stdout.readline()  # the URL: every note is out before it
+        assert "http://127.0.0.1:" in line
+    finally:
+        view.send_signal(signal.SIGINT)
+        _, err = view.communicate(timeout=60)
+    assert view.returncode == 0
+    assert "rolecast view: note: the plan does not verify (" in err
+    assert "hold_lp' on 'cobot'" in err

@@ -11,10 +11,13 @@ import argparse
 import sys
 import time
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from compiler.base.defaults import ExitCode
 from compiler.cli.common import UsageError
+
+if TYPE_CHECKING:
+    from compiler.plan.model import Plan
 
 
 def default_report_path(plan: str) -> Path:
@@ -47,6 +50,20 @@ def cmd_report(args: argparse.Namespace) -> int:
     return ExitCode.OK
 
 
+def _unverified(plan: Plan) -> list[str]:
+    """A plan file is drawn as it states its postures: where it does not verify (edited by hand,
+    tampered with), the scene and the terminal say so first, as the report does at its top."""
+    from compiler.plan.verify import verify_plan
+
+    violations = verify_plan(plan)
+    if not violations:
+        return []
+    head = (f"the plan does not verify ({len(violations)} violation"
+            f"{'s' if len(violations) != 1 else ''}; `rolecast verify` lists them): what is "
+            "drawn is what the plan states, not what its models give")
+    return [head] + [f"violation: {v}" for v in violations[:5]]
+
+
 def cmd_view(args: argparse.Namespace) -> int:
     from compiler.bodies.urdf import ModelError
     from compiler.plan import PlanFileError
@@ -70,6 +87,8 @@ def cmd_view(args: argparse.Namespace) -> int:
     except (PlanFileError, ModelError, FileNotFoundError) as error:
         print(f"rolecast: error: {error}", file=sys.stderr)
         return ExitCode.INVALID
+    if Path(target).suffix != ".asm":
+        cell.notes[:0] = _unverified(cell.plan)
     tasks = {t.name for t in cell.plan.tasks}
     if args.task is not None and args.task not in tasks:
         raise UsageError(f"no task {args.task!r} in the plan; its tasks: "
