@@ -127,3 +127,25 @@ def test_view_of_a_plan_that_does_not_verify_says_so_first(tmp_path: Path) -> No
     assert view.returncode == 0
     assert "rolecast view: note: the plan does not verify (" in err
     assert "hold_lp' on 'cobot'" in err
+
+
+def test_a_plan_with_a_urdf_of_ones_own_works_from_any_folder(tmp_path: Path) -> None:
+    """Its URDF is named relative to the plan file, so verify and run find it from the plan's
+    folder and from elsewhere (before: relative to where compile ran, and nowhere else)."""
+    import json
+
+    _cell(tmp_path, PANDA)
+    out = tmp_path / "plans"
+    out.mkdir()
+    made = _rolecast("compile", "cell.asm", "-o", "plans/cell.plan.json", cwd=tmp_path)
+    assert made.returncode == 0, made.stderr
+    plan = json.loads((out / "cell.plan.json").read_text(encoding="utf-8"))
+    assert [a["urdf"] for a in plan["agents"]] == ["../bot.urdf"]
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    for cwd, name in ((out, "cell.plan.json"), (elsewhere, "../plans/cell.plan.json"),
+                      (tmp_path, "plans/cell.plan.json")):
+        checked = _rolecast("verify", name, cwd=cwd)
+        assert checked.returncode == 0 and "physics NOT" not in checked.stdout, checked.stderr
+    ran = _rolecast("run", "cell.plan.json", "--headless", "--log", "cell.log", cwd=out)
+    assert ran.returncode == 0, ran.stderr

@@ -44,14 +44,16 @@ def display_path(path: str | Path) -> str:
         return str(file)
 
 
-def plan_urdf(name: str) -> Path:
-    """The file a plan's `urdf` names: the inverse of `display_path`, so a plan written in one
-    folder (or by an installed rolecast) still finds the shipped models it names."""
-    path = Path(name)
+def plan_urdf(name: str, folder: Path | None = None) -> Path:
+    """The file a plan's `urdf` names: a user's own relative to the plan's `folder` (its file's;
+    the working directory when None), a shipped model as `robots/NAME.urdf` wherever rolecast
+    is installed: the inverse of `display_path` and of the plan writer's relocation."""
+    named = Path(name)
+    path = (folder or Path.cwd()) / named
     if path.is_file():
         return path
-    if path.parts and path.parts[0] == robots_dir().name:
-        shipped = robots_dir().joinpath(*path.parts[1:])
+    if named.parts and named.parts[0] == robots_dir().name:
+        shipped = robots_dir().joinpath(*named.parts[1:])
         if shipped.is_file():
             return shipped
     raise FileNotFoundError(f"the plan's URDF {name} is not found")

@@ -111,8 +111,7 @@ class RunTarget:
         from compiler.pipeline import compile_spec
 
         _, _, plan = compile_spec(self.path, progress=progress, include=include)
-        write_plan(plan, self.plan_path)
-        return plan
+        return write_plan(plan, self.plan_path)  # the plan as its file has it: a resume's
 
     def start(self, plan: Plan, *, resume: bool, sim: WorkerSim, seed: int | None,
               cycles: int | None = None) -> RunStart:

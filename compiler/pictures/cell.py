@@ -152,7 +152,7 @@ def terms_line(agent: str, cost: AgentTaskCost, assigned: bool) -> str:
 # -- loading --------------------------------------------------------------------------------------
 
 
-def _agent_text(agent: PlanAgent) -> tuple[str, Path | None, str]:
+def _agent_text(agent: PlanAgent, folder: Path) -> tuple[str, Path | None, str]:
     """(URDF text, its folder, how to name it) of a plan's agent."""
     if agent.kind == "human":
         from compiler.bodies.human_urdf import human_urdf
@@ -163,7 +163,7 @@ def _agent_text(agent: PlanAgent) -> tuple[str, Path | None, str]:
         raise FileNotFoundError(f"agent {agent.name} has no URDF in the plan")
     from compiler.bodies.urdf import read_urdf
 
-    file = plan_urdf(agent.urdf)
+    file = plan_urdf(agent.urdf, folder)
     return read_urdf(file), file.parent, agent.urdf
 
 
@@ -183,7 +183,7 @@ def plan_bodies(plan: Plan) -> dict[str, Body]:
 
     out: dict[str, Body] = {}
     for agent in plan.agents:
-        text, folder, source = _agent_text(agent)
+        text, folder, source = _agent_text(agent, plan.folder)
         model = AgentModel(text, agent.kind, source)
         out[agent.name] = body(agent.name, agent.kind, model, text, _base(agent), folder)
     return out
@@ -229,7 +229,7 @@ def _problems_from_plan(plan: Plan) -> list[ReachProblem]:
     poses = {p.name: p for p in plan.poses}
     problems = []
     for agent in plan.agents:
-        text, _, source = _agent_text(agent)
+        text, _, source = _agent_text(agent, plan.folder)
         base = agent.base
         position, rpy = (base.position, base.rpy) if base else ([0.0] * 3, [0.0] * 3)
         placement = Placement(position=(position[0], position[1], position[2]),

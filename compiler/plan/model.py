@@ -32,9 +32,10 @@ null everywhere; the file never holds inf or NaN.
 from __future__ import annotations
 
 from functools import cached_property
+from pathlib import Path
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, PrivateAttr
 
 from compiler.base.choices import (
     AgentKind,
@@ -241,6 +242,21 @@ class Plan(_Model):
     solver: PlanSolver
     poses: list[PlanPose] = Field(default_factory=list)
     physics: PlanPhysics | None = None
+    _folder: Path | None = PrivateAttr(default=None)
+
+    @property
+    def folder(self) -> Path:
+        """What the plan's own file names (a URDF of the user's) are relative to: the plan
+        file's folder once it is read or written, the working directory for a plan just built."""
+        return self._folder if self._folder is not None else Path.cwd()
+
+    def __eq__(self, other: object) -> bool:
+        """Plans are equal when their contents are: the folder a plan was read from is not."""
+        if not isinstance(other, Plan):
+            return NotImplemented
+        return all(getattr(self, k) == getattr(other, k) for k in type(self).model_fields)
+
+    __hash__ = None  # type: ignore[assignment]  # a plan is a value, but not an immutable one
 
     def to_json(self) -> str:
         return self.model_dump_json(indent=2, by_alias=True) + "\n"

@@ -8,6 +8,7 @@ Every reader (verify, a run, the dashboard, the report) gets the same `Plan`, or
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 from typing import Any
 
@@ -15,13 +16,35 @@ from pydantic import ValidationError
 
 from compiler.base.atomic import write_text_atomic
 from compiler.base.formats import FormatError, VersionedJSON
+from compiler.base.resources import robots_dir
 from compiler.base.safe_read import PLAN_LIMIT, ReadError, read_bytes
 from compiler.plan.model import FORMAT, VERSION, Plan, PlanFileError
 
 
-def write_plan(plan: Plan, path: str | Path) -> None:
-    """Write atomically: a reader sees the old file or the new one, never half of either."""
-    write_text_atomic(path, plan.to_json())
+def write_plan(plan: Plan, path: str | Path) -> Plan:
+    """Write atomically (a reader sees the old file or the new one, never half of either), the
+    user's own URDFs named relative to the file's folder so the plan works from any folder;
+    the plan as written (what reading the file back gives)."""
+    placed = relocated(plan, Path(path).resolve().parent)
+    write_text_atomic(path, placed.to_json())
+    return placed
+
+
+def relocated(plan: Plan, folder: Path) -> Plan:
+    """The plan with every agent's URDF that is the user's own (not a shipped model, which is
+    named `robots/NAME.urdf` wherever it is) named relative to `folder`."""
+    data = plan.model_dump(mode="json", by_alias=True)
+    shipped = robots_dir().resolve()
+    for agent in data["agents"]:
+        name = agent.get("urdf")
+        if not name:
+            continue
+        file = (plan.folder / name).resolve()
+        if file.is_file() and not file.is_relative_to(shipped):
+            agent["urdf"] = os.path.relpath(file, folder)
+    placed = Plan.model_validate(data)
+    placed._folder = folder
+    return placed
 
 
 def read_plan_json(path: str | Path) -> dict[str, Any]:
@@ -76,7 +99,9 @@ def plan_from_json(data: dict[str, Any], where: str) -> Plan:
 
 def read_plan(path: str | Path) -> Plan:
     """Read a plan file; PlanFileError says plainly what is wrong with anything else."""
-    return plan_from_json(read_plan_json(path), str(path))
+    plan = plan_from_json(read_plan_json(path), str(path))
+    plan._folder = Path(path).resolve().parent
+    return plan
 
 
 def plan_json_schema() -> dict[str, Any]:

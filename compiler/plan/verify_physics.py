@@ -24,11 +24,13 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 
 from compiler.base.resources import plan_urdf
+from compiler.bodies.urdf import ModelError
 from compiler.cost.table import AgentTaskCost, StepCost
 from compiler.plan.model import Plan, PlanAgent, PlanPose
 from compiler.plan.violation import Violation
@@ -82,8 +84,8 @@ def physics_violations(plan: Plan) -> list[Violation]:
         if not agent.fatigue_joints or agent.base is None:
             continue
         try:
-            bodies[agent.name] = _load(agent)
-        except (OSError, ValueError, RuntimeError) as error:
+            bodies[agent.name] = _load(agent, plan.folder)
+        except (OSError, ValueError, RuntimeError, ModelError) as error:
             out.append(Violation("physics-model", f"cannot load the model of '{agent.name}' to "
                                  f"check its configurations and torques: {error}"))
     poses = {p.name: p for p in plan.poses}
@@ -142,8 +144,8 @@ def _unposed(task: str, agent: str, cost: AgentTaskCost) -> list[Violation]:
 
 
 # -- models -------------------------------------------------------------------------------------
-def _load(agent: PlanAgent) -> _Body:
-    from compiler.bodies.urdf import clean_urdf
+def _load(agent: PlanAgent, folder: Path) -> _Body:
+    from compiler.bodies.urdf import clean_urdf, read_urdf
 
     assert agent.base is not None
     if agent.kind == "human":
@@ -154,7 +156,7 @@ def _load(agent: PlanAgent) -> _Body:
     else:
         if agent.urdf is None:
             raise ValueError("the plan names no URDF")
-        text = plan_urdf(agent.urdf).read_text(encoding="utf-8")
+        text = read_urdf(plan_urdf(agent.urdf, folder))
     urdf = clean_urdf(text, agent.urdf or "human model")
     base = np.eye(4)
     base[:3, :3] = pin.rpy.rpyToMatrix(*agent.base.rpy)
