@@ -366,3 +366,28 @@ def test_compiler_never_imports_textual() -> None:
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                             timeout=120)
     assert result.returncode == 0, result.stdout + result.stderr
+
+
+def test_a_bug_in_the_replanner_is_not_passed_off_as_no_plan() -> None:
+    """Only the solver's "no plan exists" becomes `replan_failed`; a replanner that breaks (a
+    KeyError) is an error of rolecast's, raised, not "cannot replan without ..." (review)."""
+    from compiler.execution.allocation import NoReplan
+
+    plan = as_plan(frame_plan())
+
+    def impossible(request: object) -> None:
+        raise NoReplan("the operator is the only one who aligns")
+
+    s = Session(plan, sim=EXACT, replan=impossible)
+    s.advance_to(61.0)
+    s.reject()
+    assert s.events[-1]["type"] == "replan_failed"
+    assert s.events[-1]["message"].endswith("the operator is the only one who aligns")
+
+    def broken(request: object) -> None:
+        raise KeyError("align_cj")
+
+    s = Session(plan, sim=EXACT, replan=broken)
+    s.advance_to(61.0)
+    with pytest.raises(KeyError):
+        s.reject()

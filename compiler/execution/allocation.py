@@ -59,5 +59,12 @@ class ReplanRequest:
     """Costs to solve with instead of the plan's (the what-if panel's new weights)."""
 
 
+class NoReplan(ValueError):
+    """The solver's answer that no plan exists for a replan request, in its words. The one
+    failure a replan turns into a `replan_failed` event: any other error is a bug, and is
+    reported as one rather than as "cannot replan"."""
+
+
 Replan = Callable[[ReplanRequest], Allocation | None]
-"""Solve the rest of the plan; None when no plan exists (the session says so and waits)."""
+"""Solve the rest of the plan; None (or NoReplan, with the reason) when no plan exists (the
+session says so and waits)."""

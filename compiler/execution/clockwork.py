@@ -10,6 +10,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import TYPE_CHECKING
 
+from compiler.execution.allocation import NoReplan
 from compiler.execution.events import PRIORITY, Event, Status, TaskRun, draw
 
 if TYPE_CHECKING:
@@ -125,8 +126,8 @@ def replan_event(session: Session, task: str, agent: str) -> Event:
                 "message": "no solver is available to replan"}
     try:
         found = session.replan(session.replan_request())
-    except Exception as error:  # the solver's word on an impossible request
-        found, why = None, str(error).splitlines()[0] if str(error) else type(error).__name__
+    except NoReplan as error:  # the solver's word on an impossible request; a bug propagates
+        found, why = None, str(error).splitlines()[0] if str(error) else "no feasible plan"
     else:
         why = "no plan exists without it"
     if found is None:

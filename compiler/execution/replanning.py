@@ -13,7 +13,7 @@ from typing import Any
 
 from compiler.base.defaults import REPLAN_TIME_LIMIT
 from compiler.cost.table import AgentTaskCost, CostTable
-from compiler.execution.allocation import Allocation, ReplanRequest
+from compiler.execution.allocation import Allocation, NoReplan, ReplanRequest
 from compiler.plan.model import Plan
 
 
@@ -50,7 +50,7 @@ class SolverReplan:
             )
         except NoFeasiblePlan as error:
             first = error.diagnostics[0].message if error.diagnostics else "no feasible plan"
-            raise ValueError(first) from None
+            raise NoReplan(first) from None
         return Allocation(
             tuple(found.chosen),
             {t: (a.agent, a.start, a.end) for t, a in found.assignment.items()},
