@@ -35,7 +35,7 @@ from functools import cached_property
 from pathlib import Path
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, PrivateAttr
+from pydantic import ConfigDict, Field, PrivateAttr
 
 from compiler.base.choices import (
     AgentKind,
@@ -48,17 +48,15 @@ from compiler.base.choices import (
     ThresholdUnit,
 )
 from compiler.base.levels import ObjectiveLevel
+from compiler.base.models import FileModel
 from compiler.cost.table import AgentTaskCost, Triple
 
 FORMAT: Literal["rolecast-plan"] = "rolecast-plan"
 VERSION: Literal[1] = 1
 
 
-class _Model(BaseModel):
-    model_config = ConfigDict(
-        frozen=True, extra="forbid", validate_by_name=True, validate_by_alias=True,
-        serialize_by_alias=True,
-    )
+class _Model(FileModel):
+    """This file's models (compiler.base.models.FileModel: frozen, strict, by alias)."""
 
 
 class SpecRef(_Model):

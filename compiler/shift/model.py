@@ -16,21 +16,18 @@ from __future__ import annotations
 
 from typing import Any, Literal
 
-from pydantic import ConfigDict, Field
+from pydantic import Field
 
 from compiler.base.choices import AdaptMode, AgentKind, PlanStatus, SolverName
-from compiler.base.models import Model
+from compiler.base.models import FileModel
 from compiler.plan.model import SpecRef
 
 FORMAT: Literal["rolecast-shift"] = "rolecast-shift"
 VERSION: Literal[1] = 1
 
 
-class _Model(Model):
-    model_config = ConfigDict(
-        frozen=True, extra="forbid", validate_by_name=True, validate_by_alias=True,
-        serialize_by_alias=True,
-    )
+class _Model(FileModel):
+    """This file's models (compiler.base.models.FileModel: frozen, strict, by alias)."""
 
 
 class ShiftBreakRule(_Model):
