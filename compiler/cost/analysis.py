@@ -9,7 +9,7 @@ a plan with one.
 from __future__ import annotations
 
 import os
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 from compiler.andor.graph import AndOrGraph
@@ -21,6 +21,8 @@ from compiler.cost.builder import CostBuilder, build_costs
 from compiler.cost.table import CostTable
 from compiler.language.spec import Spec
 from compiler.reach.cache import ReachCache
+from compiler.reach.map_catalog import agent_identities, cached_maps, spec_maps
+from compiler.reach.map_file import ReachMap
 from compiler.reach.pool import reachability
 from compiler.reach.problem import ReachResult, reach_problems
 
@@ -47,18 +49,39 @@ def analyse(
 ) -> Analysis:
     """Parse, check, load the agents' models, compute reachability and the cost table.
 
-    `include`: folders besides the spec's own that its imports may come from (--include)."""
+    `include`: folders besides the spec's own that its imports may come from (--include). D
+    is read from the maps the spec names and, unless `use_cache` is False, from maps in the
+    cache that fit an agent (compiler.reach.map_catalog); elsewhere it is computed."""
     loaded = load(path, include)
-    spec, graph = loaded.spec, loaded.graph
+    return analyse_spec(loaded.spec, loaded.graph, workers=workers, use_cache=use_cache,
+                        progress=progress)
+
+
+def analyse_spec(
+    spec: Spec,
+    graph: AndOrGraph,
+    *,
+    workers: int | None = None,
+    use_cache: bool = True,
+    progress: Progress | None = None,
+    maps: Sequence[ReachMap] | None = None,
+) -> Analysis:
+    """`analyse` of a spec already loaded; `maps` given: exactly these maps are read (the
+    layout search reads its maps once for every placement it tries)."""
     agents = load_agent_models(spec)
     problems = reach_problems(spec, agents)
     cache = ReachCache() if use_cache else None
+    if maps is None:
+        maps = spec_maps(spec, agents)
+        if use_cache:
+            maps = [*maps, *cached_maps(agent_identities(spec, agents))]
 
     def reach_progress(done: int, total: int) -> None:
         if progress is not None:
             progress("reachability", done, total)
 
-    reach = reachability(problems, workers=workers, cache=cache, progress=reach_progress)
+    reach = reachability(problems, workers=workers, cache=cache, progress=reach_progress,
+                         maps=maps)
     bodies = AgentBodies(spec, agents, reach)
     if progress is not None:
         progress("costs", 0, 1)

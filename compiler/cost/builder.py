@@ -176,13 +176,13 @@ class CostBuilder:
             force = use.force or 0.0
             stats = self._reach_stats(agent, use.pose, tcps) if use.pose is not None else None
             if stats is not None:
-                r, n = stats
-                if r <= 0:
+                r, n, d = stats
+                if d <= 0:
                     option.dexterity = None
                     option.reasons.append(
                         f"pose {use.pose} unreachable for {agent.name}{{hand}} (R = 0 of N = {n})")
                 elif option.dexterity is not None:
-                    option.dexterity += agent.weights.dexterity * abs(math.log(r / n))
+                    option.dexterity += agent.weights.dexterity * abs(math.log(d))
             here = targets(self.spec, task.chain, k)
             if not here:
                 if load > 0.0 or force > 0.0:
@@ -222,8 +222,9 @@ class CostBuilder:
                     vector[index[joint]] = value
                 segments.append(fatigue.Segment(share, tuple(float(v) for v in vector)))
                 size = float(np.abs(vector).max()) if vector.size else 0.0
-                r, n = self._reach_stats(agent, target.pose, tcps) if target.pose else (0, 0)
-                reach = Reach(R=r, N=n, D=r / n if n else 0.0, hand=option.label if (
+                r, n, d = self._reach_stats(agent, target.pose, tcps) if target.pose else (
+                    0, 0, 0.0)
+                reach = Reach(R=r, N=n, D=d, hand=option.label if (
                     self.kin.hand(agent.name, tcps[0]) is not None) else None, q=q,
                     tcp=tcps[0], tcps=list(tcps), postures=count, static_effort=score)
                 if size > worst[0]:
@@ -248,11 +249,13 @@ class CostBuilder:
             option.effort = TaskEffort(profile, arms, tuple(step_ends))
         return option
 
-    def _reach_stats(self, agent: Agent, pose: str, tcps: Sequence[str]) -> tuple[int, int]:
-        """(R, N) at a pose: the hand's, or with both hands the one that reaches less."""
+    def _reach_stats(self, agent: Agent, pose: str,
+                     tcps: Sequence[str]) -> tuple[int, int, float]:
+        """(R, N, D) at a pose: the hand's, or with both hands the one that reaches less. D is
+        R / N, or the value a reachability map gives (compiler.reach.map_lookup)."""
         answers = [self.kin.pose_reach(agent.name, pose, t) for t in tcps]
-        weakest = min(answers, key=lambda a: a.R)
-        return weakest.R, weakest.N
+        weakest = min(answers, key=lambda a: a.d)
+        return weakest.R, weakest.N, weakest.d
 
     def _posture(self, agent: Agent, target: Target, tcps: tuple[str, ...], load: float,
                  force: float) -> tuple[dict[str, float], int, float] | None:

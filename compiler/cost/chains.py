@@ -121,7 +121,7 @@ def missing_reasons(kin: Kinematics, spec: Spec, use: SkillUse, agent: Agent,
         if target.pose is not None:
             answers = [kin.pose_reach(agent.name, target.pose, t) for t in tcps]
             r = min(a.R for a in answers)
-            if r <= 0:
+            if min(a.d for a in answers) <= 0:
                 continue  # said already: "pose ... unreachable (R = 0 of N)"
             oriented = spec.poses[target.pose].oriented
             if oriented and all(a.reachable for a in answers):

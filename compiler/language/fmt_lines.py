@@ -137,7 +137,7 @@ def _setting(s: Tree) -> str:
     written = _QUANTITY_SETTINGS.get(s.data)
     if written is not None:
         return f"{written} {_quantity(trees[0])}"
-    if s.data == "objective_more":
+    if s.data in ("objective_more", "map_more"):
         return str(tokens[0])
     if s.data == "unknown_setting":
         return f"{tokens[0]} {_quantity(trees[0])}"
@@ -290,21 +290,21 @@ def settings_lines(trees: list[Tree]) -> list[tuple[str, int, int]]:
     """Settings by source line: those written on one line stay on one line.
 
     A bare name after `objective ...` continues the objective (`objective cost, makespan`), so it
-    joins that line wherever it was written.
+    joins that line wherever it was written; a bare file name after `map ...` likewise.
     """
     lines: list[tuple[str, int, int]] = []
     previous: str | None = None
     for setting in trees:
         text, start, end = _setting(setting), _start(setting), _end(setting)
-        continues_objective = setting.data == "objective_more" and previous in (
+        continues_objective = (setting.data == "objective_more" and previous in (
             "objective",
             "objective_more",
-        )
+        )) or (setting.data == "map_more" and previous in ("map", "map_more"))
         if lines and (continues_objective or start == lines[-1][2]):
             lines[-1] = (f"{lines[-1][0]}, {text}", lines[-1][1], end)
         else:
             lines.append((text, start, end))
-        if setting.data == "objective" or continues_objective:
+        if setting.data in ("objective", "map") or continues_objective:
             previous = setting.data
         else:
             previous = None

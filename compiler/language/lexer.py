@@ -41,6 +41,7 @@ SETTING_NAMES = (
     "fatigue",
     "effort",
     "time limit",
+    "map",
 )
 """Every setting, as a user writes its name."""
 

@@ -19,7 +19,7 @@ from compiler.base.units import UNITS
 from compiler.language.lexer import SETTING_NAMES
 from compiler.language.parse import span_of
 from compiler.language.spec import Settings
-from compiler.language.values import Lowering, tokens_of, trees_of, unit_of
+from compiler.language.values import Lowering, string_of, tokens_of, trees_of, unit_of
 
 
 def _turns(step: float) -> int:
@@ -41,6 +41,9 @@ class SettingsLowering(Lowering):
             "objective": OBJECTIVES,
         }
         in_objective = False
+        in_map = False
+        maps: list[str] = []
+        map_spans: list[Span] = []
         previous: Tree | None = None
         trees = trees_of(tree.children)
         skip: set[int] = set()
@@ -50,6 +53,15 @@ class SettingsLowering(Lowering):
                 continue
             span = span_of(setting, file)
             tokens = tokens_of(setting.children)
+            if setting.data == "map_more":
+                if in_map:
+                    self.map_file(tokens[0], file, maps, map_spans)
+                else:
+                    self.errors.error(span_of(tokens[0], file), "a file name here needs `map` "
+                                      "before it", 'settings { map "panda.zarr" }')
+                previous = setting
+                continue
+            in_map = setting.data == "map"
             if setting.data in ("objective_more", "unknown_setting"):
                 following = trees[index + 1] if index + 1 < len(trees) else None
                 valued = (
@@ -84,6 +96,9 @@ class SettingsLowering(Lowering):
             spans[key] = span
             if key == "objective":
                 self.objective_word(tokens[0], file, objective)
+                continue
+            if key == "map":
+                self.map_file(tokens[0], file, maps, map_spans)
                 continue
             if key in choices:
                 word = str(tokens[0])
@@ -135,6 +150,9 @@ class SettingsLowering(Lowering):
                 values[key] = int(value) if value is not None else None
         if objective:
             values["objective"] = tuple(objective)
+        if maps:
+            values["maps"] = tuple(maps)
+            values["map_spans"] = tuple(map_spans)
         clean = {k: v for k, v in values.items() if v is not None}
         settings = Settings(**clean, spans=spans)
         attempts = settings.samples * _turns(settings.step)
@@ -148,6 +166,21 @@ class SettingsLowering(Lowering):
                 "fewer samples or a larger step (each index would take minutes and gigabytes)",
             )
         return settings
+
+    def map_file(self, token: Token, file: str, maps: list[str], spans: list[Span]) -> None:
+        """One file of `map "a.zarr", "b.zarr"`: a path relative to the spec's folder, read
+        (and checked against the agents' models) by the reachability stage."""
+        name = string_of(token)
+        span = span_of(token, file)
+        if not name:
+            self.errors.error(span, "a map needs a file name")
+            return
+        if name in maps:
+            self.errors.error(span, f"map '{name}' is given twice",
+                              notes=[(spans[maps.index(name)], "first given here")])
+            return
+        maps.append(name)
+        spans.append(span)
 
     def objective_word(self, token: Token, file: str, objective: list[str]) -> None:
         word = str(token)

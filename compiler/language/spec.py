@@ -269,6 +269,11 @@ class Settings(_Model):
     effort: EffortMode = defaults.EFFORT
     """external: only the held load and applied forces make torque (the paper);
     body: the agent's own weight at the IK configuration is added."""
+    maps: tuple[str, ...] = ()
+    """Reachability maps (`rolecast map`) to read D from, as written: relative to the spec's
+    folder (compiler.reach.map_catalog resolves and checks them)."""
+    map_spans: tuple[Span, ...] = ()
+    """Where each of `maps` is written: a map that does not fit is an error there."""
     spans: dict[str, Span] = Field(default_factory=dict)
 
 

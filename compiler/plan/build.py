@@ -24,6 +24,7 @@ from compiler.plan.model import (
     PlanPlacement,
     PlanPose,
     PlanReachSettings,
+    PlanReachSource,
     PlanSolver,
     PlanTask,
     PlanWeights,
@@ -113,7 +114,18 @@ def build_plan(spec: Spec, graph: AndOrGraph, costs: CostTable, solution: Soluti
         physics=PlanPhysics(effort=settings.effort, gravity=GRAVITY, reach=PlanReachSettings(
             radius=settings.reach_radius, samples=settings.samples, step=settings.step,
             seed=settings.seed)),
+        reach_sources=_reach_sources(builder),
     )
+
+
+def _reach_sources(builder: CostBuilder | None) -> list[PlanReachSource]:
+    """Where each (agent, pose)'s D came from, in the order the cost stage asked for them."""
+    from compiler.cost.agent_bodies import AgentBodies
+
+    if builder is None or not isinstance(builder.kin, AgentBodies):
+        return []
+    return [PlanReachSource(agent=agent, pose=pose, **result.source.model_dump())
+            for (agent, pose), result in builder.kin.results.items()]
 
 
 def _agent_physics(agent: str, builder: CostBuilder | None) -> dict[str, Any]:

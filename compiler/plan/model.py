@@ -159,6 +159,19 @@ class PlanPhysics(_Model):
     reach: PlanReachSettings
 
 
+class PlanReachSource(_Model):
+    """Where D of eq. (2) of one (agent, pose) came from."""
+
+    agent: str
+    pose: str
+    source: Literal["exact", "map"]
+    """exact: computed for this pose (the reference); map: read from a reachability map"""
+    map: str | None = None
+    """the map file, when `source` is map"""
+    note: str | None = None
+    """how it was read from the map, or why it is exact although maps were given"""
+
+
 class PlanNode(_Model):
     name: str
     parts: list[str]
@@ -241,6 +254,7 @@ class Plan(_Model):
     solver: PlanSolver
     poses: list[PlanPose] = Field(default_factory=list)
     physics: PlanPhysics | None = None
+    reach_sources: list[PlanReachSource] = Field(default_factory=list)
 
     def to_json(self) -> str:
         return self.model_dump_json(indent=2, by_alias=True) + "\n"

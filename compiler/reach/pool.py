@@ -21,9 +21,10 @@ never from the order of the jobs, so the number of workers cannot change a resul
 
 from __future__ import annotations
 
+import hashlib
 import os
 import threading
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
 from multiprocessing import get_context
@@ -34,17 +35,21 @@ from pydantic import ValidationError
 from compiler.base.choices import AgentKind
 from compiler.bodies.ik_settings import Tolerances
 from compiler.bodies.kinematics import AgentModel, hand_of
+from compiler.reach import map_lookup
 from compiler.reach.cache import ReachCache
+from compiler.reach.map_file import ReachMap
+from compiler.reach.map_lookup import MapAnswer
 from compiler.reach.problem import (
     Job,
     ReachProblem,
     ReachProgress,
     ReachResult,
+    ReachSource,
     TcpReach,
     in_agent_frame,
     sampling_seed,
 )
-from compiler.reach.search import solve_job
+from compiler.reach.search import pose_only, solve_job
 from compiler.reach.solvers import agent_model
 
 
@@ -63,41 +68,84 @@ def jobs_of(problem: ReachProblem, tolerances: Tolerances) -> list[Job]:
 
 def reachability(problems: Iterable[ReachProblem], *, workers: int | None = None,
                  cache: ReachCache | None = None, progress: ReachProgress | None = None,
-                 tolerances: Tolerances | None = None) -> dict[tuple[str, str], ReachResult]:
+                 tolerances: Tolerances | None = None,
+                 maps: Sequence[ReachMap] = ()) -> dict[tuple[str, str], ReachResult]:
     """D for every (agent, pose) of `problems`, keyed by `(agent, pose)`.
 
     Raises compiler.bodies.kinematics.ModelError, before any IK, for a model that cannot be loaded
     or a TCP frame it does not have. `workers` defaults to os.cpu_count(); `cache=None` computes
     everything afresh (`--no-cache`); `progress(done, total)` counts jobs (one per TCP and distinct
-    pose in the agent frame), cached ones included."""
+    pose in the agent frame), cached ones included. With `maps`, D of a pose a map answers for
+    (compiler.reach.map_lookup) is read from it and only the configurations at the pose itself
+    are computed; every result says where its D came from (`ReachResult.source`)."""
     tolerances = tolerances or Tolerances()
     problems = list(problems)
     plan = {p.key: (p.kind, jobs_of(p, tolerances)) for p in problems}
-    unique = {job.key: job for _, jobs in plan.values() for job in jobs}
+    looked: dict[tuple[str, str], MapAnswer | ReachSource] = {
+        p.key: map_lookup.answer(p, tuple(job.tcp for job in plan[p.key][1]), maps, tolerances)
+        for p in problems} if maps else {}
+    work: dict[str, tuple[Solve, Job]] = {}
+    for key, (_, jobs) in plan.items():
+        found = looked.get(key)
+        for job in jobs:
+            if not isinstance(found, MapAnswer):
+                work[job.key] = (solve_job, job)
+            elif found.d[job.tcp] > 0:
+                work[pose_key(job)] = (pose_only, job)
     answers: dict[str, TcpReach] = {}
     if cache is not None:
-        for key in unique:
-            stored = cache.get(key)
+        for entry in work:
+            stored = cache.get(entry)
             if stored is None:
                 continue
             try:
-                answers[key] = TcpReach.model_validate(stored)
+                answers[entry] = TcpReach.model_validate(stored)
             except ValidationError:
                 pass  # not what we wrote: recompute and overwrite it
-    done, total = len(answers), len(unique)
+    done, total = len(answers), len(work)
     if progress is not None:
         progress(done, total)
-    missing = [job for key, job in unique.items() if key not in answers]
-    for key, answer in _run(missing, workers or os.cpu_count() or 1):
-        answers[key] = answer
+    missing = [(entry, solve, job) for entry, (solve, job) in work.items()
+               if entry not in answers]
+    for entry, answer in _run(missing, workers or os.cpu_count() or 1):
+        answers[entry] = answer
         if cache is not None:
-            cache.put(key, answer.model_dump())
+            cache.put(entry, answer.model_dump())
         done += 1
         if progress is not None:
             progress(done, total)
-    return {key: _combine(kind, [_in_joint_order(answers[job.key], job) for job in jobs],
-                          agent_model(jobs[0].urdf, kind, jobs[0].source))
-            for key, (kind, jobs) in plan.items()}
+    out: dict[tuple[str, str], ReachResult] = {}
+    for key, (kind, jobs) in plan.items():
+        found = looked.get(key, ReachSource())
+        if isinstance(found, MapAnswer):
+            tcp_answers = [_from_map(answers, job, found.d[job.tcp]) for job in jobs]
+            source = found.source
+        else:
+            tcp_answers = [answers[job.key] for job in jobs]
+            source = found
+        out[key] = _combine(kind, [_in_joint_order(a, job) for a, job in zip(tcp_answers, jobs,
+                                                                             strict=True)],
+                            agent_model(jobs[0].urdf, kind, jobs[0].source), source)
+    return out
+
+
+Solve = Callable[[Job], TcpReach]
+
+
+def pose_key(job: Job) -> str:
+    """The cache key of a job's configurations at the pose alone (its D read from a map)."""
+    return hashlib.sha256(f"{job.key}/at-pose".encode()).hexdigest()
+
+
+def _from_map(answers: Mapping[str, TcpReach], job: Job, d: float) -> TcpReach:
+    """A TCP's answer with D from a map: the configurations at the pose computed here (none
+    when D = 0, as for an exact R = 0), R the equivalent count D * N rounded."""
+    r = round(d * job.samples)
+    if d <= 0:
+        return TcpReach(tcp=job.tcp, R=0, N=job.samples, solutions=[], reachable=False,
+                        reached=[], D=0.0)
+    return answers[pose_key(job)].model_copy(update={"R": r, "N": job.samples, "D": d,
+                                                     "reached": []})
 
 
 def _in_joint_order(answer: TcpReach, job: Job) -> TcpReach:
@@ -118,33 +166,34 @@ def _in_joint_order(answer: TcpReach, job: Job) -> TcpReach:
     return answer.model_copy(update={"solutions": solutions})
 
 
-def _combine(kind: AgentKind, answers: list[TcpReach],
-             model: AgentModel) -> ReachResult:
+def _combine(kind: AgentKind, answers: list[TcpReach], model: AgentModel,
+             source: ReachSource) -> ReachResult:
     """The TCP with the larger R (eq. 2: a human's better hand); on a tie the one the agent lists
     first (compiler.cost.hands.pick_hand states the rule once for the whole cost stage)."""
     best = answers[0]
     for answer in answers[1:]:
-        if answer.R > best.R:
+        if answer.d > best.d:
             best = answer
     q = model.q_dict(model.q_vector(best.solutions[0])) if best.solutions else {}
-    return ReachResult(R=best.R, N=best.N, D=best.R / best.N if best.N else 0.0, tcp=best.tcp,
-                       hand=hand_of(kind, best.tcp), q=q, by_tcp={a.tcp: a.R for a in answers},
-                       tcps={a.tcp: a for a in answers})
+    return ReachResult(R=best.R, N=best.N, D=best.d, tcp=best.tcp, hand=hand_of(kind, best.tcp),
+                       q=q, by_tcp={a.tcp: a.R for a in answers},
+                       tcps={a.tcp: a for a in answers}, source=source)
 
 
-def _run(jobs: list[Job], workers: int) -> Iterable[tuple[str, TcpReach]]:
+def _run(jobs: list[tuple[str, Solve, Job]],
+         workers: int) -> Iterable[tuple[str, TcpReach]]:
     """Solve jobs here when one worker (or one job) would do, else in a process pool."""
     if workers <= 1 or len(jobs) <= 1:
-        for job in jobs:
-            yield job.key, solve_job(job)
+        for key, solve, job in jobs:
+            yield key, solve(job)
         return
-    # Heavier jobs (humans) first, so the last worker to finish has a short one.
-    ordered = sorted(jobs, key=lambda j: (j.kind != "human", j.key))
+    # Heavier jobs (humans, whole spheres) first, so the last worker to finish has a short one.
+    ordered = sorted(jobs, key=lambda w: (w[2].kind != "human", w[1] is not solve_job, w[0]))
     done: set[str] = set()
     try:
         with ProcessPoolExecutor(max_workers=min(workers, len(jobs)),
                                  mp_context=_context()) as pool:
-            futures = {pool.submit(solve_job, job): job.key for job in ordered}
+            futures = {pool.submit(solve, job): key for key, solve, job in ordered}
             for future in as_completed(futures):
                 key = futures[future]
                 answer = future.result()
@@ -155,10 +204,10 @@ def _run(jobs: list[Job], workers: int) -> Iterable[tuple[str, TcpReach]]:
         # descriptors, as under a full-screen app, makes the fork server fail with "bad
         # value(s) in fds_to_keep") or that dies costs time, never the answer: the results do
         # not depend on where a job runs, so what is left is solved here.
-        for job in ordered:
-            if job.key not in done:
-                done.add(job.key)
-                yield job.key, solve_job(job)
+        for key, solve, job in ordered:
+            if key not in done:
+                done.add(key)
+                yield key, solve(job)
 
 
 def _context() -> BaseContext:

@@ -13,7 +13,7 @@ import json
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import asdict, dataclass, field
 from functools import cached_property
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 
@@ -94,7 +94,29 @@ class TcpReach(Model):
     """The R points with a valid IK solution, as indices into the sphere's N points
     (`sphere_points`), ascending: the per-point answers behind R, so a picture of the sphere
     shows which frames the agent reaches. Required, so a cache entry written before it existed
-    fails validation and is recomputed (with the same R: the computation did not change)."""
+    fails validation and is recomputed (with the same R: the computation did not change).
+    Empty when D comes from a reachability map (its sphere was never sampled here)."""
+    D: float | None = None
+    """D when it is not R / N: read from a reachability map between its voxel centres
+    (compiler.reach.map_file.ReachMap.d_at); R is then D * N rounded. None: D = R / N."""
+
+    @property
+    def d(self) -> float:
+        """D of eq. (2) with this TCP."""
+        if self.D is not None:
+            return self.D
+        return self.R / self.N if self.N else 0.0
+
+
+class ReachSource(Model):
+    """Where D of one (agent, pose) came from: the plan's `reach_sources` (docs/plan.md)."""
+
+    source: Literal["exact", "map"] = "exact"
+    map: str | None = None
+    """The map file D was read from."""
+    note: str | None = None
+    """Why D is exact although maps were given (outside every map of the model, an oriented
+    pose, no map of this model and sampling), or how it was read from the map."""
 
 
 class ReachResult(Model):
@@ -113,6 +135,7 @@ class ReachResult(Model):
     """R of each TCP tried."""
     tcps: dict[str, TcpReach]
     """Every TCP's answer, in the order the agent lists its TCPs."""
+    source: ReachSource = ReachSource()
 
 
 ReachProgress = Callable[[int, int], None]

@@ -17,6 +17,16 @@ from compiler.reach.solvers import ChainSolvers, candidates, chain_solvers
 
 def solve_job(job: Job) -> TcpReach:
     """R for one TCP at one pose, and the configurations at the pose itself."""
+    solved = sphere_reached(job)
+    # With no point of the sphere reached the cost stage never asks for a posture here (D = 0
+    # makes the cost infinite), so the multi-start at the pose itself is not run.
+    return pose_answer(job, len(solved), sorted(solved))
+
+
+def sphere_reached(job: Job) -> list[int]:
+    """The points of the sphere of eq. (2) around the job's centre that the TCP reaches, as
+    indices into its N points: R is their count. The one per-point computation of D, which a
+    reachability map (compiler.reach.map_build) runs at every voxel centre."""
     s = chain_solvers(job.urdf, job.kind, job.source, job.tcp, job.tolerances, job.loop)
     points, frames = sphere_frames(np.asarray(job.centre), job.radius, job.samples, job.seed)
     if job.orientation is not None:
@@ -27,15 +37,26 @@ def solve_job(job: Job) -> TcpReach:
     spins = np.stack([about_z(k * job.step) for k in range(turns(job.step))])
     solved = _solve_turning(s, np.asarray(job.centre), points, frames, inside,
                             Turns.of(s, spins, job.step))
-    # With no point of the sphere reached the cost stage never asks for a posture here (D = 0
-    # makes the cost infinite), so the multi-start at the pose itself is not run.
-    solutions, reachable = _at_pose(s, job) if solved else ([], False)
+    return sorted(solved)
+
+
+def pose_answer(job: Job, r: int, reached: list[int]) -> TcpReach:
+    """A job's answer given its R: the configurations at the pose itself when R > 0 (the
+    cost stage's candidates for the posture held there), none when R = 0 (D = 0 makes the cost
+    infinite, so no posture is asked for). `reached` may be empty when R comes from a map."""
+    s = chain_solvers(job.urdf, job.kind, job.source, job.tcp, job.tolerances, job.loop)
+    solutions, reachable = _at_pose(s, job) if r > 0 else ([], False)
     names = [joint.name for joint in s.chain.joints]
-    return TcpReach(tcp=job.tcp, R=len(solved), N=job.samples, reachable=reachable,
-                    reached=sorted(solved),
+    return TcpReach(tcp=job.tcp, R=r, N=job.samples, reachable=reachable, reached=reached,
                     solutions=[{name: float(v) for name, v in zip(names, q[s.chain.q_indices],
                                                                   strict=True)}
                                for q in solutions])
+
+
+def pose_only(job: Job) -> TcpReach:
+    """The configurations at the pose alone, for a job whose D a map gives (R here is a
+    placeholder the caller replaces with the map's)."""
+    return pose_answer(job, 1, [])
 
 
 Solved = dict[int, tuple[np.ndarray, np.ndarray]]
