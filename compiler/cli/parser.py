@@ -194,4 +194,7 @@ def build_parser() -> argparse.ArgumentParser:
     from compiler.cli.picture_commands import add_picture_commands
 
     add_picture_commands(sub)
+    from compiler.cli.map_commands import add_map_commands
+
+    add_map_commands(sub)
     return parser

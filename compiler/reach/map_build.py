@@ -19,7 +19,7 @@ import time
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -88,7 +88,15 @@ class BuildSummary:
     resumed: int
     """chunks found built when the build started"""
     voxels: int
+    resumed_voxels: int
+    """voxels of the chunks found built"""
     seconds: float
+
+    @property
+    def rate(self) -> float:
+        """Voxels computed (not found built) per second of this build."""
+        computed = self.voxels - self.resumed_voxels
+        return computed / self.seconds if self.seconds > 0 else 0.0
 
 
 def open_store(path: str | Path, identity: MapIdentity, grid: Grid, model: ModelRef) -> Group:
@@ -171,7 +179,7 @@ def build_map(path: str | Path, model: ModelRef, identity: MapIdentity, grid: Gr
     every = grid.chunks() if chunks is None else sorted(set(chunks))
     done = built_chunks(group, grid) & set(every)
     resumed = len(done)
-    voxels = sum(_count(grid, c) for c in done)
+    voxels = resumed_voxels = sum(_count(grid, c) for c in done)
     if progress is not None:
         progress(len(done), len(every), voxels)
     todo = [c for c in every if c not in done]
@@ -187,7 +195,7 @@ def build_map(path: str | Path, model: ModelRef, identity: MapIdentity, grid: Gr
         if progress is not None:
             progress(len(done), len(every), voxels)
     return BuildSummary(str(path), len(every), resumed, sum(_count(grid, c) for c in every),
-                        time.perf_counter() - started)
+                        resumed_voxels, time.perf_counter() - started)
 
 
 def _count(grid: Grid, index: ChunkIndex) -> int:
@@ -200,12 +208,3 @@ def serial_chunks(model: ModelRef, identity: MapIdentity,
     measured and tested against (bench/bench_map.py, tests/test_maps.py)."""
     for index in grid.chunks():
         yield index, compute_chunk(ChunkTask(model, identity, grid.centres(index)))
-
-
-def remove_store(path: str | Path) -> None:
-    shutil.rmtree(path, ignore_errors=True)
-
-
-def as_attributes(summary: BuildSummary) -> dict[str, Any]:
-    return {"path": summary.path, "chunks": summary.chunks, "resumed": summary.resumed,
-            "voxels": summary.voxels, "seconds": round(summary.seconds, 3)}

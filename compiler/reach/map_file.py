@@ -72,14 +72,10 @@ class ReachMap:
                 return None
             r = int(self.R[(t, *index)])
             return None if r < 0 else r / self.identity.samples
-        low: list[int] = []
-        weights: list[float] = []
-        for v, n in zip(f, self.grid.shape, strict=True):
-            if v < -1e-9 or v > n - 1 + 1e-9:
-                return None
-            i = min(max(int(math.floor(v + 1e-9)), 0), max(n - 2, 0))
-            low.append(i)
-            weights.append(min(max(v - i, 0.0), 1.0) if n > 1 else 0.0)
+        cell = self.grid.cell(centre)
+        if cell is None:
+            return None
+        low, weights = cell
         block = self.R[t, low[0]:low[0] + 2, low[1]:low[1] + 2, low[2]:low[2] + 2]
         if np.any(block < 0):
             return None

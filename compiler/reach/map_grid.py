@@ -97,6 +97,23 @@ class Grid:
         return np.array([rounded(self.origin[k] + i * self.resolution)
                          for i in range(self.shape[k])])
 
+    def cell(self, point: tuple[float, float, float]
+             ) -> tuple[tuple[int, int, int], tuple[float, float, float]] | None:
+        """The trilinear cell around a point: its lowest voxel's index and the point's
+        fractions towards the next voxel per axis, or None outside the grid. The one rule the
+        lookup (map_file.ReachMap.d_at) and the choice of chunks to build (map_targets.around)
+        share, so a spec's map holds every voxel its lookups read."""
+        low: list[int] = []
+        weights: list[float] = []
+        for p, o, n in zip(point, self.origin, self.shape, strict=True):
+            v = (p - o) / self.resolution
+            if v < -1e-9 or v > n - 1 + 1e-9:
+                return None
+            i = min(max(int(math.floor(v + 1e-9)), 0), max(n - 2, 0))
+            low.append(i)
+            weights.append(min(max(v - i, 0.0), 1.0) if n > 1 else 0.0)
+        return (low[0], low[1], low[2]), (weights[0], weights[1], weights[2])
+
     def chunks(self) -> list[tuple[int, int, int]]:
         """Every chunk's index in the chunk grid, in C order (the build's order)."""
         counts = [math.ceil(n / c) for n, c in zip(self.shape, self.chunk, strict=True)]

@@ -10,7 +10,8 @@ Panda of the paper's example needs a few hundred voxels, not 85,000).
 
 from __future__ import annotations
 
-import math
+import hashlib
+import itertools
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -42,8 +43,6 @@ class MapTarget:
         """Its file in the cache's folder of maps: named by type, identity and grid."""
         g = self.grid
         grid_text = f"{g.origin}{g.shape}{g.chunk}{g.resolution}"
-        import hashlib
-
         grid_digest = hashlib.sha256(grid_text.encode()).hexdigest()[:8]
         name = f"{self.model.type_name}-{self.identity.digest}-{g.resolution * 1000:g}mm-" \
                f"{grid_digest}.zarr"
@@ -74,15 +73,14 @@ def around(grid: Grid, points: Iterable[tuple[float, float, float]]) -> frozense
     corners, and the nearest one)."""
     found: set[ChunkIndex] = set()
     for point in points:
-        f = [(p - o) / grid.resolution for p, o in zip(point, grid.origin, strict=True)]
-        low = [min(max(math.floor(v), 0), n - 1) for v, n in zip(f, grid.shape, strict=True)]
-        for dx in (0, 1):
-            for dy in (0, 1):
-                for dz in (0, 1):
-                    index = [min(v + d, n - 1) for v, d, n in
-                             zip(low, (dx, dy, dz), grid.shape, strict=True)]
-                    found.add(tuple(i // c for i, c in  # type: ignore[arg-type]
-                                    zip(index, grid.chunk, strict=True)))
+        cell = grid.cell(point)
+        if cell is None:
+            continue
+        low = cell[0]
+        for corner in itertools.product((0, 1), repeat=3):
+            index = [min(v + d, n - 1) for v, d, n in zip(low, corner, grid.shape, strict=True)]
+            found.add(tuple(i // c for i, c in  # type: ignore[arg-type]
+                            zip(index, grid.chunk, strict=True)))
     return frozenset(found)
 
 
@@ -133,3 +131,12 @@ def _count(grid: Grid, index: ChunkIndex) -> int:
     for s in grid.slices(index):
         n *= s.stop - s.start
     return n
+
+
+def type_spec(type_name: str, folder: Path) -> Path:
+    """A spec of one agent of a shipped type at the origin, written into `folder`: how `rolecast
+    map panda` loads the model and its default settings exactly as a spec naming it does."""
+    path = folder / "map-of-type.asm"
+    path.write_text(f'import "{type_name}"\nagent {type_name} : {type_name} '
+                    "{ base (0, 0, 0) }\n", encoding="utf-8")
+    return path

@@ -1,0 +1,175 @@
+"""`rolecast map`: reachability maps built on a Dask cluster (compiler.reach.map_build).
+
+This module declares the arguments and turns the user's words (a type or a spec, a region, a
+resolution) into map targets; Dask, zarr and the pipeline are imported when a command runs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+import sys
+import tempfile
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from compiler.base.defaults import ExitCode
+from compiler.cli.common import UsageError
+
+if TYPE_CHECKING:
+    from compiler.reach.map_targets import Box, MapTarget
+
+RESOLUTION = 0.05
+"""The default voxel size, m (5 cm: docs/performance.md for its agreement with exact D)."""
+
+_LENGTH = re.compile(r"^\s*([0-9]*\.?[0-9]+(?:[eE][-+]?[0-9]+)?)\s*(mm|cm|m)?\s*$")
+
+
+def length(text: str) -> float:
+    """`5cm`, `50mm`, `0.05m` or `0.05` (m) as metres, more than zero."""
+    match = _LENGTH.match(text)
+    if match is None:
+        raise argparse.ArgumentTypeError(f"expected a length such as 5cm, got {text!r}")
+    value = float(match.group(1)) * {"mm": 0.001, "cm": 0.01, "m": 1.0}[match.group(2) or "m"]
+    if not value > 0:
+        raise argparse.ArgumentTypeError("must be more than zero")
+    return value
+
+
+def region(text: str) -> Box:
+    """`x0:x1,y0:y1,z0:z1` in m, in the agent's own frame."""
+    axes = text.split(",")
+    if len(axes) != 3:
+        raise argparse.ArgumentTypeError(f"expected x0:x1,y0:y1,z0:z1 (m), got {text!r}")
+    low: list[float] = []
+    high: list[float] = []
+    for name, axis in zip("xyz", axes, strict=True):
+        ends = axis.split(":")
+        try:
+            a, b = (float(v) for v in ends) if len(ends) == 2 else (None, None)
+        except ValueError:
+            a = b = None
+        if a is None or b is None:
+            raise argparse.ArgumentTypeError(f"{name}: expected LOW:HIGH in m, got {axis!r}")
+        if b < a:
+            raise argparse.ArgumentTypeError(f"{name}: {b:g} is below {a:g}")
+        low.append(a)
+        high.append(b)
+    return (low[0], low[1], low[2]), (high[0], high[1], high[2])
+
+
+def _targets(args: argparse.Namespace, folder: Path) -> tuple[str, list[MapTarget]]:
+    """What to build: (what the user named, in words; the maps)."""
+    from compiler.andor.load import load_spec
+    from compiler.base.resources import specs_dir
+    from compiler.bodies.agents import load_agent_models
+    from compiler.reach.map_targets import spec_targets, type_spec
+
+    target = Path(args.target)
+    if target.is_file():
+        spec_path, named, whole = target, f"spec {args.target}", False
+    elif "/" not in args.target and (specs_dir() / f"{args.target}.asm").is_file():
+        spec_path, named, whole = type_spec(args.target, folder), f"type {args.target}", True
+    else:
+        shipped = ", ".join(sorted(p.stem for p in specs_dir().glob("*.asm")))
+        raise UsageError(f"{args.target} is neither a spec file nor a shipped agent type "
+                         f"({shipped})")
+    spec = load_spec(spec_path, args.include)
+    if not spec.agents:
+        raise UsageError(f"{args.target} declares no agent to map")
+    if args.samples is not None:
+        spec = spec.model_copy(update={"settings": spec.settings.model_copy(
+            update={"samples": args.samples})})
+    loaded = load_agent_models(spec)
+    targets = spec_targets(spec, loaded, args.resolution, region=args.region, reach=whole,
+                           chunk=args.chunk)
+    if not targets:
+        raise UsageError(f"{args.target}: no pose of its tasks to map (give --region)")
+    return named, targets
+
+
+def _output(args: argparse.Namespace, target: MapTarget, several: bool) -> Path:
+    """Where a map goes: -o FILE (a folder of TYPE.zarr for several), else the cache."""
+    if args.output is None:
+        return target.cache_path
+    out = Path(args.output)
+    return out / f"{target.model.type_name}.zarr" if several else out
+
+
+def cmd_map(args: argparse.Namespace) -> int:
+    from compiler.base.cluster import ClusterError, dask_client, describe
+    from compiler.reach.map_build import build_map
+    from compiler.reach.map_file import MapError
+    from compiler.report.progress import ProgressBar
+
+    with tempfile.TemporaryDirectory(prefix="rolecast-map-") as folder:
+        named, targets = _targets(args, Path(folder))
+    several = len(targets) > 1
+    outputs = [_output(args, t, several) for t in targets]
+    for path in outputs:
+        path.parent.mkdir(parents=True, exist_ok=True)
+    try:
+        with dask_client(args.scheduler, args.workers) as client:
+            print(f"mapping {named} on {describe(client)}", flush=True)
+            for target, path in zip(targets, outputs, strict=True):
+                label = f"map {target.model.type_name}"
+                with ProgressBar() as bar:
+                    def progress(done: int, total: int, voxels: int, label: str = label,
+                                 bar: Any = bar) -> None:
+                        bar(label, done, total)
+
+                    summary = build_map(path, target.model, target.identity, target.grid,
+                                        client, progress, target.chunks)
+                resumed = f", {summary.resumed} of them found built" if summary.resumed else ""
+                print(f"{label}: {summary.voxels} voxels in {summary.chunks} chunks{resumed} "
+                      f"({target.grid.resolution * 100:g} cm grid {target.grid.shape}, "
+                      f"{summary.seconds:.1f} s, {summary.rate:.1f} voxels/s) written to {path}",
+                      flush=True)
+    except ClusterError as error:
+        raise UsageError(str(error)) from None
+    except MapError as error:
+        print(f"rolecast: error: {error}", file=sys.stderr)
+        return ExitCode.INVALID
+    return ExitCode.OK
+
+
+def add_map_commands(sub: Any) -> None:
+    """Register `map` with the subcommands."""
+    map_ = sub.add_parser(
+        "map", help="build reachability maps (D of eq. 2 on a voxel grid) on a Dask cluster",
+        description="Compute D of eq. (2) at every voxel centre of a grid in an agent's own "
+        "frame, exactly as the compile computes it at a pose, and store it as a Zarr map a "
+        "compile reads D from. For a shipped agent type the default region is its whole reach; "
+        "for a spec, around the poses its tasks use. A killed build continues where it "
+        "stopped when run again.")
+    map_.add_argument("target", metavar="AGENT_TYPE_OR_SPEC",
+                      help="a shipped agent type (panda, worker) or a .asm spec")
+    map_.add_argument("--region", type=region, default=None, metavar="x0:x1,y0:y1,z0:z1",
+                      help="the box to map, m, in the agent's frame (default: see above)")
+    map_.add_argument("--resolution", type=length, default=RESOLUTION,
+                      help="voxel size, e.g. 5cm (default 5cm)")
+    map_.add_argument("--samples", type=_positive, default=None,
+                      help="N of eq. (2) (default: the spec's `samples` setting)")
+    map_.add_argument("--chunk", type=_positive, default=8,
+                      help="voxels along each axis of a chunk, the unit of work and of "
+                      "resuming (default 8)")
+    map_.add_argument("-o", "--output", default=None, metavar="FILE",
+                      help="the map (a .zarr folder; for a spec with several models, a folder "
+                      "of TYPE.zarr maps); default: the cache, where every compile finds it")
+    map_.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
+                      help="a running Dask scheduler (default: a local cluster)")
+    map_.add_argument("--workers", type=_positive, default=None,
+                      help="worker processes of the local cluster (default: one per core)")
+    map_.add_argument("--include", action="append", default=[], metavar="DIR",
+                      help="a folder the spec's imports may come from")
+    map_.set_defaults(run=cmd_map)
+
+
+def _positive(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError("must be at least 1")
+    return value
