@@ -1,0 +1,193 @@
+"""Reachability maps (`rolecast map`, `settings { map ... }`): built on a real Dask LocalCluster
+with the reachability stage's own computation, refused when they are of another model, resumed
+after a real kill, and read by `compile` with the same allocation as the exact computation.
+
+The maps here are tiny (a few dozen voxels, or the voxels around the examples' poses only), so
+each build is seconds; a LocalCluster takes a few seconds to start.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+EXAMPLES = sorted((ROOT / "examples").glob("*.asm"))
+REGION = "0.45:0.6,-0.05:0.05,0.05:0.15"
+"""A box around the paper's bench (0.55, 0, 0.1): 4 x 3 x 3 voxels at 5 cm."""
+
+
+def _rolecast(*args: str, cache: Path, cwd: Path = ROOT) -> subprocess.CompletedProcess[str]:
+    env = dict(os.environ, ROLECAST_CACHE_DIR=str(cache))
+    return subprocess.run([sys.executable, "-m", "compiler.cli", *args], cwd=cwd, env=env,
+                          capture_output=True, text=True, timeout=600)
+
+
+def _files(store: Path) -> dict[str, bytes]:
+    """Every file of a Zarr store by its path inside it: what "the same map file" means."""
+    return {str(p.relative_to(store)): p.read_bytes() for p in sorted(store.rglob("*"))
+            if p.is_file()}
+
+
+def test_a_map_built_on_a_local_cluster_has_the_serial_computation_s_values() -> None:
+    from compiler.andor.load import load_spec
+    from compiler.base.cluster import dask_client
+    from compiler.bodies.agents import load_agent_models
+    from compiler.reach.map_build import build_map, serial_chunks
+    from compiler.reach.map_file import read_map
+    from compiler.reach.map_grid import Grid
+    from compiler.reach.map_targets import spec_targets
+
+    spec = load_spec(ROOT / "examples" / "aluminium_frame.asm")
+    loaded = load_agent_models(spec)
+    region = ((0.45, -0.05, 0.05), (0.6, 0.05, 0.1))
+    target = spec_targets(spec, {"cobot": loaded["cobot"]}, 0.05, region=region, chunk=2)[0]
+    assert target.grid == Grid.of_region(*region, 0.05, 2)
+    serial = np.full((1, *target.grid.shape), -1, dtype=np.int16)
+    for index, values in serial_chunks(target.model, target.identity, target.grid):
+        where = target.grid.slices(index)
+        serial[(slice(None), *where)] = values.reshape(
+            (1, *(s.stop - s.start for s in where)))
+    assert np.all(serial >= 0) and np.any(serial > 0)
+
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as folder, dask_client(workers=2) as client:
+        assert len(client.nthreads()) == 2
+        path = Path(folder) / "panda.zarr"
+        summary = build_map(path, target.model, target.identity, target.grid, client)
+        assert summary.chunks == len(target.grid.chunks()) and summary.resumed == 0
+        built = read_map(path)
+    assert np.array_equal(built.R, serial)
+    # The map at a voxel centre is the exact D of a pose there: the bench of the paper's example.
+    from compiler.reach.pool import reachability
+    from compiler.reach.problem import reach_problems
+
+    exact = reachability([p for p in reach_problems(spec, loaded)
+                          if p.key == ("cobot", "bench")], workers=1)[("cobot", "bench")]
+    assert built.d_at("panda_hand_tcp", (0.55, 0.0, 0.1)) == pytest.approx(exact.D, abs=1e-12)
+
+
+def _tiny_map(out: Path, cache: Path) -> None:
+    done = _rolecast("map", "panda", "--region", REGION, "--chunk", "2", "--workers", "1", "-o",
+                     str(out), cache=cache)
+    assert done.returncode == 0, done.stderr
+    assert "map panda: 36 voxels" in done.stdout
+
+
+def _spec_naming(folder: Path, map_name: str) -> Path:
+    text = (ROOT / "examples" / "aluminium_frame.asm").read_text()
+    spec = folder / "frame.asm"
+    spec.write_text(text + f'\nsettings {{\n  map "{map_name}"\n}}\n')
+    return spec
+
+
+def test_a_map_of_another_model_is_refused_at_its_setting(tmp_path: Path) -> None:
+    import zarr
+
+    _tiny_map(tmp_path / "panda.zarr", tmp_path / "cache")
+    group = zarr.open_group(str(tmp_path / "panda.zarr"), mode="r+")
+    attributes = dict(group.attrs)["rolecast_map"]
+    attributes["identity"]["model_sha256"] = "0" * 64
+    group.attrs["rolecast_map"] = attributes
+    spec = _spec_naming(tmp_path, "panda.zarr")
+    lines = spec.read_text().splitlines()
+    line = next(i for i, t in enumerate(lines, 1) if t.strip().startswith("map "))
+    done = _rolecast("compile", str(spec), "-o", str(tmp_path / "x.plan.json"),
+                     cache=tmp_path / "cache")
+    assert done.returncode == 1
+    assert "Traceback" not in done.stderr
+    assert (f"frame.asm:{line}:7: error: map 'panda.zarr' does not fit agent 'cobot': it is a "
+            "map of another model (model sha256 000000000000, robot)") in done.stderr
+    assert not (tmp_path / "x.plan.json").exists()
+
+
+def test_a_map_named_by_the_spec_is_read_and_the_plan_says_so(tmp_path: Path) -> None:
+    _tiny_map(tmp_path / "panda.zarr", tmp_path / "cache")
+    spec = _spec_naming(tmp_path, "panda.zarr")
+    done = _rolecast("compile", str(spec), "-o", str(tmp_path / "x.plan.json"),
+                     cache=tmp_path / "cache")
+    assert done.returncode == 0, done.stderr
+    sources = {(s["agent"], s["pose"]): s
+               for s in json.loads((tmp_path / "x.plan.json").read_text())["reach_sources"]}
+    assert sources[("cobot", "bench")]["source"] == "map"
+    assert sources[("cobot", "bench")]["map"] == str(tmp_path / "panda.zarr")
+    # Outside the tiny map, and for the worker (no map of its model), D is computed exactly.
+    assert sources[("cobot", "storage_sp")]["source"] == "exact"
+    assert sources[("cobot", "storage_sp")]["note"].startswith("outside the map")
+    assert sources[("operator", "bench")]["note"] == "no map of this model and sampling"
+
+
+def test_a_missing_map_is_an_error_at_its_setting(tmp_path: Path) -> None:
+    spec = _spec_naming(tmp_path, "absent.zarr")
+    done = _rolecast("compile", str(spec), cache=tmp_path / "cache")
+    assert done.returncode == 1
+    assert "frame.asm:" in done.stderr and "cannot use map 'absent.zarr': no such map" \
+        in done.stderr
+    assert "Traceback" not in done.stderr
+
+
+def test_a_killed_build_resumed_gives_the_same_file(tmp_path: Path) -> None:
+    cache = tmp_path / "cache"
+    env = dict(os.environ, ROLECAST_CACHE_DIR=str(cache))
+    killed = tmp_path / "killed.zarr"
+    args = [sys.executable, "-m", "compiler.cli", "map", "panda", "--region", REGION, "--chunk",
+            "1", "--workers", "1"]
+    process = subprocess.Popen([*args, "-o", str(killed)], cwd=ROOT, env=env,
+                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                               start_new_session=True)
+    chunks = killed / "D" / "c"
+    deadline = time.monotonic() + 120
+    try:
+        while time.monotonic() < deadline and process.poll() is None:
+            if chunks.is_dir() and sum(1 for p in chunks.rglob("*") if p.is_file()) >= 3:
+                break
+            time.sleep(0.02)
+        assert process.poll() is None, "the build ended before it could be killed"
+        os.killpg(process.pid, signal.SIGKILL)
+    finally:
+        process.wait(timeout=30)
+    left = sum(1 for p in chunks.rglob("*") if p.is_file())
+    assert 3 <= left < 36, "the kill came mid-build"
+    resumed = subprocess.run([*args, "-o", str(killed)], cwd=ROOT, env=env, capture_output=True,
+                             text=True, timeout=600)
+    assert resumed.returncode == 0, resumed.stderr
+    assert "of them found built" in resumed.stdout
+    whole = tmp_path / "whole.zarr"
+    once = subprocess.run([*args, "-o", str(whole)], cwd=ROOT, env=env, capture_output=True,
+                          text=True, timeout=600)
+    assert once.returncode == 0, once.stderr
+    assert _files(killed) == _files(whole)
+
+
+@pytest.mark.parametrize("example", EXAMPLES, ids=[p.stem for p in EXAMPLES])
+def test_compile_from_maps_gives_the_exact_allocation(example: Path, tmp_path: Path) -> None:
+    """Maps of the voxels around each example's poses only (`rolecast map SPEC` into the cache),
+    then `compile` reading them against `compile --no-cache`, the exact reference."""
+    cache = tmp_path / "cache"
+    built = _rolecast("map", str(example), "--chunk", "1", cache=cache)
+    assert built.returncode == 0, built.stderr
+    from_maps = _rolecast("compile", str(example), "-o", str(tmp_path / "maps.plan.json"),
+                          cache=cache)
+    assert from_maps.returncode == 0, from_maps.stderr
+    exact = _rolecast("compile", str(example), "--no-cache", "-o",
+                      str(tmp_path / "exact.plan.json"), cache=cache)
+    assert exact.returncode == 0, exact.stderr
+    a = json.loads((tmp_path / "maps.plan.json").read_text())
+    b = json.loads((tmp_path / "exact.plan.json").read_text())
+    assert {t["name"]: t["agent"] for t in a["tasks"]} == {t["name"]: t["agent"]
+                                                           for t in b["tasks"]}
+    assert [h["name"] for h in a["hyperarcs"] if h.get("chosen")] == [
+        h["name"] for h in b["hyperarcs"] if h.get("chosen")]
+    oriented = {p["name"] for p in a["poses"] if p.get("rpy") is not None}
+    sources = a["reach_sources"]
+    assert sources and all(s["source"] == "map" for s in sources if s["pose"] not in oriented)
+    assert all(s["source"] == "exact" for s in b["reach_sources"])
