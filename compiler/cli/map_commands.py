@@ -1,4 +1,5 @@
-"""`rolecast map`: reachability maps built on a Dask cluster (compiler.reach.map_build).
+"""`rolecast map` (reachability maps built on a Dask cluster, compiler.reach.map_build) and
+`rolecast layout` (candidate base placements compiled with them, compiler.layout).
 
 This module declares the arguments and turns the user's words (a type or a spec, a region, a
 resolution) into map targets; Dask, zarr and the pipeline are imported when a command runs.
@@ -81,8 +82,19 @@ def _targets(args: argparse.Namespace, folder: Path) -> tuple[str, list[MapTarge
         spec = spec.model_copy(update={"settings": spec.settings.model_copy(
             update={"samples": args.samples})})
     loaded = load_agent_models(spec)
+    placements = []
+    if args.vary:
+        from compiler.layout.vary import VaryError, parse_vary, placed
+
+        if whole:
+            raise UsageError("--vary maps a spec's poses from each placement: give a spec")
+        try:
+            vary = parse_vary(args.vary, spec)
+        except VaryError as error:
+            raise UsageError(str(error)) from None
+        placements = [placed(spec, vary.agent, where) for where in vary.candidates()]
     targets = spec_targets(spec, loaded, args.resolution, region=args.region, reach=whole,
-                           chunk=args.chunk)
+                           chunk=args.chunk, placements=placements)
     if not targets:
         raise UsageError(f"{args.target}: no pose of its tasks to map (give --region)")
     return named, targets
@@ -134,7 +146,7 @@ def cmd_map(args: argparse.Namespace) -> int:
 
 
 def add_map_commands(sub: Any) -> None:
-    """Register `map` with the subcommands."""
+    """Register `map` and `layout` with the subcommands."""
     map_ = sub.add_parser(
         "map", help="build reachability maps (D of eq. 2 on a voxel grid) on a Dask cluster",
         description="Compute D of eq. (2) at every voxel centre of a grid in an agent's own "
@@ -156,6 +168,9 @@ def add_map_commands(sub: Any) -> None:
     map_.add_argument("-o", "--output", default=None, metavar="FILE",
                       help="the map (a .zarr folder; for a spec with several models, a folder "
                       "of TYPE.zarr maps); default: the cache, where every compile finds it")
+    map_.add_argument("--vary", nargs="+", default=None, metavar="AGENT.base COORD=FROM:TO:STEP",
+                      help="for a spec: also the voxels around its poses from each of these "
+                      "placements (as `rolecast layout --vary` takes them)")
     map_.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
                       help="a running Dask scheduler (default: a local cluster)")
     map_.add_argument("--workers", type=_positive, default=None,
@@ -163,6 +178,7 @@ def add_map_commands(sub: Any) -> None:
     map_.add_argument("--include", action="append", default=[], metavar="DIR",
                       help="a folder the spec's imports may come from")
     map_.set_defaults(run=cmd_map)
+    add_layout_command(sub)
 
 
 def _positive(text: str) -> int:
@@ -172,4 +188,118 @@ def _positive(text: str) -> int:
         raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
     if value < 1:
         raise argparse.ArgumentTypeError("must be at least 1")
+    return value
+
+
+def cmd_layout(args: argparse.Namespace) -> int:
+    from compiler.base.cluster import ClusterError, dask_client, describe
+    from compiler.cli.common import console, load_checked
+    from compiler.layout.heatmap import heat_table, write_png
+    from compiler.layout.search import layout_maps, ranked, search
+    from compiler.layout.vary import VaryError, parse_vary
+    from compiler.report.progress import ProgressBar
+
+    if args.output is not None:
+        from compiler.base.atomic import check_writable
+
+        check_writable(args.output)
+    loaded = load_checked(args.spec, args.include, assembly=True)
+    spec, graph = loaded.spec, loaded.graph
+    try:
+        vary = parse_vary(args.vary, spec)
+    except VaryError as error:
+        raise UsageError(str(error)) from None
+    maps = layout_maps(spec, use_cache=not args.no_cache)
+    out = console()
+    try:
+        with dask_client(args.scheduler, args.workers) as client:
+            count = len(vary.candidates())
+            print(f"placing {vary.agent}: {count} placement{'s' if count != 1 else ''} on "
+                  f"{describe(client)}, D from {len(maps)} map{'s' if len(maps) != 1 else ''}",
+                  flush=True)
+            with ProgressBar() as bar:
+                outcomes = search(spec, graph, vary, maps, client, time_limit=args.time_limit,
+                                  progress=lambda done, total: bar("placements", done, total))
+    except ClusterError as error:
+        raise UsageError(str(error)) from None
+    _print_layout(out, spec, vary, outcomes, args.top, ranked(outcomes, spec.settings.objective))
+    out.print(heat_table(vary, outcomes))
+    if args.output is not None:
+        write_png(vary, outcomes, args.output)
+        out.print(f"heat map written to {args.output}")
+    return ExitCode.OK if any(o.feasible for o in outcomes) else ExitCode.INVALID
+
+
+def _where(where: dict[str, float]) -> str:
+    return " ".join(f"{k}={v:g}" for k, v in where.items())
+
+
+def _print_layout(out: Any, spec: Any, vary: Any, outcomes: Any, top: int, best: Any) -> None:
+    from rich.table import Table
+
+    from compiler.layout.vary import spec_value
+
+    own = {a.name: spec_value(spec, vary.agent, a.name) for a in vary.axes}
+    table = Table(title=f"best placements of {vary.agent}.base (the spec's: {_where(own)})")
+    for name in ("", *(a.name for a in vary.axes), "cost", "makespan (s)", "D from maps"):
+        table.add_column(name, justify="right")
+    for rank, outcome in enumerate(best[:top], 1):
+        table.add_row(str(rank), *(f"{outcome.where[a.name]:g}" for a in vary.axes),
+                      f"{outcome.cost:.3f}", f"{outcome.makespan:.1f}",
+                      f"{outcome.from_map} of {outcome.from_map + outcome.exact}")
+    if best:
+        out.print(table)
+    else:
+        out.print(f"no placement of {vary.agent}.base has a feasible plan")
+    grouped: dict[tuple[str, ...], list[str]] = {}
+    for outcome in outcomes:
+        if not outcome.feasible:
+            grouped.setdefault(outcome.why, []).append(_where(outcome.where))
+    for why, places in grouped.items():
+        out.print(f"infeasible at {', '.join(places)}:", highlight=False)
+        for line in why:
+            out.print(f"  {line}", highlight=False)
+    exact = sorted({n for o in outcomes for n in o.outside})
+    if exact:
+        out.print(f"D computed exactly where no map answers ({len(exact)} cases, e.g. "
+                  f"{exact[0]}); `rolecast map SPEC --region ...` maps them", highlight=False)
+
+
+def add_layout_command(sub: Any) -> None:
+    layout = sub.add_parser(
+        "layout", help="the plan's cost for each candidate base placement of an agent, with "
+        "the reachability maps, on a Dask cluster",
+        description="Compile the spec once per placement of AGENT's base (every combination "
+        "of the ranges), D read from the reachability maps (the spec's `map` setting and the "
+        "cache's), each placement a task on a Dask cluster; print the best placements, a "
+        "heat map of the cost over the varied coordinates, and why the infeasible ones are.")
+    layout.add_argument("spec")
+    layout.add_argument("--vary", nargs="+", required=True,
+                        metavar="AGENT.base COORD=FROM:TO:STEP",
+                        help="the agent and the ranges of x, y, z (m, world frame) and yaw "
+                        "(deg), e.g. --vary operator.base x=0.8:1.4:0.05 yaw=150:210:30")
+    layout.add_argument("-o", "--output", default=None, metavar="FILE.png",
+                        help="also write the heat map as a PNG")
+    layout.add_argument("--top", type=_positive, default=5,
+                        help="best placements listed (default 5)")
+    layout.add_argument("--time-limit", type=_seconds, default=None,
+                        help="seconds for the solver per placement (default: the spec's)")
+    layout.add_argument("--no-cache", action="store_true",
+                        help="read only the maps the spec names (not the cache's)")
+    layout.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
+                        help="a running Dask scheduler (default: a local cluster)")
+    layout.add_argument("--workers", type=_positive, default=None,
+                        help="worker processes of the local cluster (default: one per core)")
+    layout.add_argument("--include", action="append", default=[], metavar="DIR",
+                        help="a folder the spec's imports may come from")
+    layout.set_defaults(run=cmd_layout)
+
+
+def _seconds(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number of seconds, got {text!r}") from None
+    if not value > 0:
+        raise argparse.ArgumentTypeError("must be more than zero")
     return value

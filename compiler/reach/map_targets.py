@@ -12,8 +12,8 @@ from __future__ import annotations
 
 import hashlib
 import itertools
-from collections.abc import Iterable, Mapping
-from dataclasses import dataclass
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from compiler.bodies.agents import LoadedAgent
@@ -96,9 +96,11 @@ def model_ref(entry: LoadedAgent) -> ModelRef:
 
 def spec_targets(spec: Spec, loaded: Mapping[str, LoadedAgent], resolution: float,
                  region: Box | None = None, reach: bool = False,
-                 chunk: int = CHUNK) -> list[MapTarget]:
+                 chunk: int = CHUNK, placements: Sequence[Spec] = ()) -> list[MapTarget]:
     """One map per distinct model of the spec's agents (agents sharing a model share a map):
-    over `region`, the reach bound (`reach`), or the chunks around the spec's poses."""
+    over `region`, the reach bound (`reach`), or the chunks around the spec's poses, and around
+    them as seen from each of `placements` (the spec with agents' bases moved, as a layout
+    search moves them)."""
     s = spec.settings
     by_identity: dict[str, tuple[MapIdentity, LoadedAgent, list[str]]] = {}
     for name, entry in loaded.items():
@@ -106,7 +108,10 @@ def spec_targets(spec: Spec, loaded: Mapping[str, LoadedAgent], resolution: floa
                                   s.samples, s.step, s.seed, Tolerances(), LoopSettings())
         by_identity.setdefault(identity.digest, (identity, entry, []))[2].append(name)
     points: dict[str, list[tuple[float, float, float]]] = {}
-    for problem in reach_problems(spec, loaded):
+    seen = [loaded, *({name: replace(entry, agent=moved.agents[name])
+                       for name, entry in loaded.items()} for moved in placements)]
+    problems = [p for each in seen for p in reach_problems(spec, each)]
+    for problem in problems:
         if problem.rpy is None:  # an oriented pose is never read from a map
             points.setdefault(problem.agent, []).append(in_agent_frame(problem)[0])
     targets: list[MapTarget] = []

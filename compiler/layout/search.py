@@ -1,0 +1,123 @@
+"""The layout search: every candidate base placement compiled with the maps, on Dask.
+
+A reachability map is in its agent's own frame, so a placement only moves the poses within it:
+D at each (agent, pose) is read from the map, and the IK left for a placement is the posture at
+each pose the cost stage needs (compiler.reach.pool). Each candidate is one Dask task running
+the same analysis and solver as `rolecast compile` (compiler.cost.analysis.analyse_spec, then
+compiler.pipeline.solve_analysis) on the spec with the base moved; the maps are read once, in
+the client, and sent to the workers once. A placement with no feasible plan keeps the solver's
+own explanation (NoFeasiblePlan), as `compile` prints it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
+
+from compiler.andor.graph import AndOrGraph
+from compiler.bodies.agents import load_agent_models
+from compiler.cost.analysis import analyse_spec
+from compiler.language.spec import Spec
+from compiler.layout.vary import Vary, placed
+from compiler.pipeline import solve_analysis
+from compiler.reach.map_catalog import agent_identities, cached_maps, spec_maps
+from compiler.reach.map_file import ReachMap
+from compiler.solve.errors import NoFeasiblePlan
+
+if TYPE_CHECKING:
+    from distributed import Client
+
+MAX_REASONS = 3
+"""Explanations kept per infeasible placement (the first ones the solver gives)."""
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """One candidate placement, compiled."""
+
+    where: dict[str, float]
+    cost: float | None
+    """the plan's total cost (eq. 7 summed); None: no feasible plan"""
+    makespan: float | None
+    status: str | None = None
+    why: tuple[str, ...] = ()
+    """for an infeasible placement: the solver's explanations, with their hints"""
+    from_map: int = 0
+    """(agent, pose) whose D came from a map"""
+    exact: int = 0
+    """(agent, pose) whose D was computed (outside the maps, or oriented)"""
+    outside: tuple[str, ...] = field(default_factory=tuple)
+    """why D was exact where it was, one line each"""
+
+    @property
+    def feasible(self) -> bool:
+        return self.cost is not None
+
+
+def layout_maps(spec: Spec, use_cache: bool = True) -> list[ReachMap]:
+    """The maps a compile of the spec reads: the spec's own (checked, errors at their
+    setting) and, with the cache, the cache's that fit its agents' models."""
+    agents = load_agent_models(spec)
+    maps = spec_maps(spec, agents)
+    if use_cache:
+        maps = [*maps, *cached_maps(agent_identities(spec, agents))]
+    return maps
+
+
+def evaluate(spec: Spec, graph: AndOrGraph, maps: Sequence[ReachMap], agent: str,
+             where: dict[str, float], time_limit: float | None = None) -> Outcome:
+    """One placement: the spec with the agent's base moved, analysed with the maps and solved.
+
+    Runs inside a Dask worker (a daemonic process, which may start no processes of its own), so
+    the reachability stage runs in the worker itself (`workers=1`)."""
+    moved = placed(spec, agent, where)
+    analysis = analyse_spec(moved, graph, workers=1, maps=maps)
+    sources = [r.source for r in analysis.reach.values()]
+    from_map = sum(s.source == "map" for s in sources)
+    outside = tuple(dict.fromkeys(s.note for s in sources if s.source == "exact" and s.note))
+    try:
+        solution = solve_analysis(analysis, time_limit=time_limit)
+    except NoFeasiblePlan as error:
+        why = tuple(_explained(d.message, d.hints) for d in error.diagnostics[:MAX_REASONS])
+        return Outcome(where, None, None, None, why, from_map, len(sources) - from_map, outside)
+    return Outcome(where, solution.cost, solution.makespan, solution.status, (), from_map,
+                   len(sources) - from_map, outside)
+
+
+def _explained(message: str, hints: Sequence[str]) -> str:
+    return message + "".join(f"; {h}" for h in hints)
+
+
+LayoutProgress = Callable[[int, int], None]
+
+
+def search(spec: Spec, graph: AndOrGraph, vary: Vary, maps: Sequence[ReachMap],
+           client: Client, *, time_limit: float | None = None,
+           progress: LayoutProgress | None = None) -> list[Outcome]:
+    """Every candidate of `vary` evaluated on the cluster behind `client`, in the candidates'
+    order (progress counts them as they finish)."""
+    from distributed import as_completed
+
+    candidates = vary.candidates()
+    shared = client.scatter([spec, graph, list(maps)], broadcast=True)
+    futures = {client.submit(evaluate, shared[0], shared[1], shared[2], vary.agent, where,
+                             time_limit, pure=False): k for k, where in enumerate(candidates)}
+    found: dict[int, Outcome] = {}
+    if progress is not None:
+        progress(0, len(candidates))
+    for future in as_completed(futures):
+        found[futures[future]] = future.result()
+        future.release()
+        if progress is not None:
+            progress(len(found), len(candidates))
+    return [found[k] for k in range(len(candidates))]
+
+
+def ranked(outcomes: Sequence[Outcome], objective: Sequence[str]) -> list[Outcome]:
+    """The feasible placements, best first by the spec's objective (lexicographic), then by
+    the other measure."""
+    order = [*objective, *(k for k in ("cost", "makespan") if k not in objective)]
+    feasible = [o for o in outcomes if o.cost is not None]
+    return sorted(feasible, key=lambda o: tuple(
+        (o.cost if k == "cost" else o.makespan) or 0.0 for k in order))
