@@ -44,6 +44,9 @@ def dask_client(scheduler: str | None = None, workers: int | None = None) -> Ite
                  "distributed.worker", "distributed.core", "distributed.http"):
         logging.getLogger(name).setLevel(logging.ERROR)
     with dask.config.set({"distributed.worker.daemon": True,
+                          "distributed.worker.profile.enabled": False,
+                          "distributed.admin.tick.interval": "500ms",
+                          "distributed.admin.system-monitor.interval": "2s",
                           "distributed.admin.tick.limit": "30s"}):
         if scheduler is not None:
             try:

@@ -1,0 +1,177 @@
+"""Benchmarks of reachability maps (docs/performance.md, "Reachability maps").
+
+    .venv/bin/python bench/bench_maps.py throughput [--region x0:x1,y0:y1,z0:z1]
+    .venv/bin/python bench/bench_maps.py agreement [--poses 200] [--resolution 0.05 0.025]
+    .venv/bin/python bench/bench_maps.py prepare-compile --cache DIR
+
+`throughput`: one Panda region (default: 8 x 7 x 5 voxels at 5 cm around the paper's bench,
+all but a few inside its reach) built three times in one run: the serial loop in this process
+(compiler.reach.map_build.serial_chunks), then on a dask.distributed LocalCluster of 1 and of 2
+worker processes (the cluster's start is timed apart). Prints indices per second and the
+ratios; every build's R is checked equal to the serial one.
+
+`agreement`: 200 random poses (seeded) in a box of the Panda's workspace in front of it; a map of
+only the voxels around them (the chunks of one voxel each that the lookups read) at each
+resolution, on a LocalCluster; exact D at every pose by the same computation; the mean and max
+|D(map) - D(exact)| for the nearest voxel and for trilinear interpolation, over all poses and
+over those the Panda reaches (exact D > 0); and the time of one lookup.
+
+`prepare-compile`: the maps of bench/ten_poses.asm's poses into the cache folder DIR (what a
+compile from maps reads), for timing `rolecast compile` from maps against the exact compile as
+whole commands.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from compiler.andor.load import load_spec  # noqa: E402
+from compiler.base.cluster import dask_client  # noqa: E402
+from compiler.bodies.agents import load_agent_models  # noqa: E402
+from compiler.reach.map_build import ChunkTask, build_map, compute_chunk, serial_chunks  # noqa: E402
+from compiler.reach.map_file import read_map  # noqa: E402
+from compiler.reach.map_grid import Grid, rounded  # noqa: E402
+from compiler.reach.map_targets import MapTarget, around, spec_targets  # noqa: E402
+
+FRAME = ROOT / "examples" / "aluminium_frame.asm"
+BOX = ((0.25, -0.35, 0.0), (0.65, 0.35, 0.4))
+"""Where the agreement's random poses are drawn (Panda frame, m): in front of the arm, over the
+bench, where D goes from 0 to 1."""
+
+
+def _panda_target(region: tuple[tuple[float, float, float], tuple[float, float, float]],
+                  resolution: float, chunk: int) -> MapTarget:
+    spec = load_spec(FRAME)
+    loaded = load_agent_models(spec)
+    return spec_targets(spec, {"cobot": loaded["cobot"]}, resolution, region=region,
+                        chunk=chunk)[0]
+
+
+def _serial(target: MapTarget) -> tuple[np.ndarray, float]:
+    values = np.full((len(target.model.tcps), *target.grid.shape), -1, dtype=np.int16)
+    started = time.perf_counter()
+    for index, r in serial_chunks(target.model, target.identity, target.grid):
+        where = target.grid.slices(index)
+        values[(slice(None), *where)] = r.reshape((r.shape[0],
+                                                   *(s.stop - s.start for s in where)))
+    return values, time.perf_counter() - started
+
+
+def throughput(args: argparse.Namespace) -> None:
+    low, high = args.region
+    target = _panda_target((low, high), 0.05, 2)
+    voxels = target.grid.size
+    print(f"Panda, {target.grid.shape} = {voxels} voxels at 5 cm, chunks of 2 x 2 x 2, "
+          f"N = {target.identity.samples}")
+    compute_chunk(ChunkTask(target.model, target.identity, target.grid.centres((0, 0, 0))[:1]))
+    reference, serial_s = _serial(target)
+    print(f"serial loop:           {serial_s:7.2f} s  {voxels / serial_s:6.1f} indices/s")
+    rates = {"serial": voxels / serial_s}
+    for workers in (1, 2):
+        started = time.perf_counter()
+        with tempfile.TemporaryDirectory() as folder, dask_client(workers=workers) as client:
+            up = time.perf_counter() - started
+            # Each worker imports placo and loads the model once, on its first task (about a
+            # second): done here, as the serial loop above did it in this process before.
+            warm = ChunkTask(target.model, target.identity, target.grid.centres((0, 0, 0))[:1])
+            client.run(compute_chunk, warm)
+            summary = build_map(Path(folder) / "m.zarr", target.model, target.identity,
+                                target.grid, client)
+            built = read_map(Path(folder) / "m.zarr").R
+        assert np.array_equal(built, reference), "a cluster build differs from the serial one"
+        rates[str(workers)] = voxels / summary.seconds
+        label = f"LocalCluster {workers} worker{'s' if workers > 1 else ' '}:"
+        print(f"{label} {summary.seconds:7.2f} s  {rates[str(workers)]:6.1f} indices/s  "
+              f"(cluster start {up:.1f} s, then each worker warmed with one voxel)")
+    print(f"ratio 1 worker / serial: {rates['1'] / rates['serial']:.2f}; 2 workers / 1 worker: "
+          f"{rates['2'] / rates['1']:.2f}; 2 workers / serial: "
+          f"{rates['2'] / rates['serial']:.2f}")
+
+
+def agreement(args: argparse.Namespace) -> None:
+    rng = np.random.default_rng(args.seed)
+    low, high = np.array(BOX[0]), np.array(BOX[1])
+    poses = [tuple(rounded(v) for v in low + rng.random(3) * (high - low))
+             for _ in range(args.poses)]
+    target0 = _panda_target(BOX, 0.05, 1)
+    model, identity = target0.model, target0.identity
+    with dask_client(workers=args.workers) as client:
+        started = time.perf_counter()
+        exact_r = client.gather(client.map(
+            compute_chunk, [ChunkTask(model, identity, np.array([p])) for p in poses],
+            pure=False))
+        exact = np.array([float(r[0, 0]) / identity.samples for r in exact_r])
+        print(f"{args.poses} random poses in {BOX} (Panda frame), exact D in "
+              f"{time.perf_counter() - started:.1f} s; {int(np.sum(exact > 0))} reached, "
+              f"mean exact D {exact.mean():.3f}")
+        for resolution in args.resolution:
+            grid = Grid.of_region(BOX[0], BOX[1], resolution, 1)
+            chunks = around(grid, poses)
+            with tempfile.TemporaryDirectory() as folder:
+                path = Path(folder) / "m.zarr"
+                summary = build_map(path, model, identity, grid, client, chunks=chunks)
+                reach_map = read_map(path)
+            tcp = model.tcps[0]
+            for method in ("nearest", "trilinear"):
+                got = np.array([reach_map.d_at(tcp, p, method) for p in poses], dtype=float)
+                diff = np.abs(got - exact)
+                inside = exact > 0
+                timings = []
+                for _ in range(5):
+                    t0 = time.perf_counter()
+                    for p in poses:
+                        reach_map.d_at(tcp, p, method)
+                    timings.append((time.perf_counter() - t0) / len(poses))
+                print(f"{resolution * 100:g} cm ({summary.voxels} voxels built), {method:9s}: "
+                      f"|D - exact| mean {diff.mean():.3f} max {diff.max():.3f}; where reached "
+                      f"mean {diff[inside].mean():.3f} max {diff[inside].max():.3f}; lookup "
+                      f"{statistics.median(timings) * 1e6:.1f} us/pose")
+
+
+def prepare_compile(args: argparse.Namespace) -> None:
+    import os
+
+    env = dict(os.environ, ROLECAST_CACHE_DIR=str(args.cache))
+    subprocess.run([sys.executable, "-m", "compiler.cli", "map",
+                    str(ROOT / "bench" / "ten_poses.asm"), "--chunk", "1"], cwd=ROOT, env=env,
+                   check=True)
+
+
+def _region(text: str) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+    from compiler.cli.map_commands import region
+
+    return region(text)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="what", required=True)
+    one = sub.add_parser("throughput")
+    one.add_argument("--region", type=_region, default=((0.35, -0.15, 0.0), (0.7, 0.15, 0.2)))
+    one.set_defaults(run=throughput)
+    two = sub.add_parser("agreement")
+    two.add_argument("--poses", type=int, default=200)
+    two.add_argument("--seed", type=int, default=15)
+    two.add_argument("--workers", type=int, default=None)
+    two.add_argument("--resolution", type=float, nargs="+", default=[0.05, 0.025])
+    two.set_defaults(run=agreement)
+    three = sub.add_parser("prepare-compile")
+    three.add_argument("--cache", type=Path, required=True)
+    three.set_defaults(run=prepare_compile)
+    args = parser.parse_args()
+    args.run(args)
+
+
+if __name__ == "__main__":
+    main()
