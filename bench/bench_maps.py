@@ -2,6 +2,7 @@
 
     .venv/bin/python bench/bench_maps.py throughput [--region x0:x1,y0:y1,z0:z1]
     .venv/bin/python bench/bench_maps.py agreement [--poses 200] [--resolution 0.05 0.025]
+        [--box x0:x1,y0:y1,z0:z1]
     .venv/bin/python bench/bench_maps.py prepare-compile --cache DIR
 
 `throughput`: one Panda region (default: 8 x 7 x 5 voxels at 5 cm around the paper's bench,
@@ -101,10 +102,11 @@ def throughput(args: argparse.Namespace) -> None:
 
 def agreement(args: argparse.Namespace) -> None:
     rng = np.random.default_rng(args.seed)
-    low, high = np.array(BOX[0]), np.array(BOX[1])
+    box = args.box
+    low, high = np.array(box[0]), np.array(box[1])
     poses = [tuple(rounded(v) for v in low + rng.random(3) * (high - low))
              for _ in range(args.poses)]
-    target0 = _panda_target(BOX, 0.05, 1)
+    target0 = _panda_target(box, 0.05, 1)
     model, identity = target0.model, target0.identity
     with dask_client(workers=args.workers) as client:
         started = time.perf_counter()
@@ -112,11 +114,11 @@ def agreement(args: argparse.Namespace) -> None:
             compute_chunk, [ChunkTask(model, identity, np.array([p])) for p in poses],
             pure=False))
         exact = np.array([float(r[0, 0]) / identity.samples for r in exact_r])
-        print(f"{args.poses} random poses in {BOX} (Panda frame), exact D in "
+        print(f"{args.poses} random poses in {box} (Panda frame), exact D in "
               f"{time.perf_counter() - started:.1f} s; {int(np.sum(exact > 0))} reached, "
               f"mean exact D {exact.mean():.3f}")
         for resolution in args.resolution:
-            grid = Grid.of_region(BOX[0], BOX[1], resolution, 1)
+            grid = Grid.of_region(box[0], box[1], resolution, 1)
             chunks = around(grid, poses)
             with tempfile.TemporaryDirectory() as folder:
                 path = Path(folder) / "m.zarr"
@@ -163,6 +165,8 @@ def main() -> None:
     two = sub.add_parser("agreement")
     two.add_argument("--poses", type=int, default=200)
     two.add_argument("--seed", type=int, default=15)
+    two.add_argument("--box", type=_region, default=BOX, metavar="x0:x1,y0:y1,z0:z1",
+                     help="where the poses are drawn (Panda frame, m)")
     two.add_argument("--workers", type=int, default=None)
     two.add_argument("--resolution", type=float, nargs="+", default=[0.05, 0.025])
     two.set_defaults(run=agreement)

@@ -171,18 +171,16 @@ def test_a_killed_build_resumed_gives_the_same_file(tmp_path: Path) -> None:
 @pytest.mark.parametrize("example", EXAMPLES, ids=[p.stem for p in EXAMPLES])
 def test_compile_from_maps_gives_the_exact_allocation(example: Path, tmp_path: Path) -> None:
     """Maps of the voxels around each example's poses only (`rolecast map SPEC` into the cache),
-    then `compile` reading them against `compile --no-cache`, the exact reference."""
+    then `compile` reading them, against the exact compile: the example's golden plan, which
+    tests/test_compile_cli.py keeps equal to `compile --no-cache`."""
     cache = tmp_path / "cache"
     built = _rolecast("map", str(example), "--chunk", "1", cache=cache)
     assert built.returncode == 0, built.stderr
     from_maps = _rolecast("compile", str(example), "-o", str(tmp_path / "maps.plan.json"),
                           cache=cache)
     assert from_maps.returncode == 0, from_maps.stderr
-    exact = _rolecast("compile", str(example), "--no-cache", "-o",
-                      str(tmp_path / "exact.plan.json"), cache=cache)
-    assert exact.returncode == 0, exact.stderr
     a = json.loads((tmp_path / "maps.plan.json").read_text())
-    b = json.loads((tmp_path / "exact.plan.json").read_text())
+    b = json.loads((ROOT / "tests" / "golden" / f"{example.stem}.golden.json").read_text())
     assert {t["name"]: t["agent"] for t in a["tasks"]} == {t["name"]: t["agent"]
                                                            for t in b["tasks"]}
     assert [h["name"] for h in a["hyperarcs"] if h.get("chosen")] == [
@@ -191,3 +189,23 @@ def test_compile_from_maps_gives_the_exact_allocation(example: Path, tmp_path: P
     sources = a["reach_sources"]
     assert sources and all(s["source"] == "map" for s in sources if s["pose"] not in oriented)
     assert all(s["source"] == "exact" for s in b["reach_sources"])
+    verified = _rolecast("verify", str(tmp_path / "maps.plan.json"), cache=cache)
+    assert verified.returncode == 0, verified.stdout + verified.stderr
+
+
+def test_a_build_on_a_running_scheduler_is_the_same_map(tmp_path: Path) -> None:
+    """`--scheduler tcp://HOST:PORT`: the same build, on a cluster the command did not start."""
+    from distributed import LocalCluster
+
+    region = "0.5:0.55,-0.05:0.0,0.05:0.1"
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
+                      dashboard_address=None) as cluster:
+        remote = _rolecast("map", "panda", "--region", region, "--chunk", "2", "--scheduler",
+                           cluster.scheduler_address, "-o", str(tmp_path / "remote.zarr"),
+                           cache=tmp_path)
+    assert remote.returncode == 0, remote.stderr
+    assert f"on 1 worker at {cluster.scheduler_address}" in remote.stdout
+    local = _rolecast("map", "panda", "--region", region, "--chunk", "2", "--workers", "1",
+                      "-o", str(tmp_path / "local.zarr"), cache=tmp_path)
+    assert local.returncode == 0, local.stderr
+    assert _files(tmp_path / "remote.zarr") == _files(tmp_path / "local.zarr")
