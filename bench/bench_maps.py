@@ -4,6 +4,7 @@
     .venv/bin/python bench/bench_maps.py agreement [--poses 200] [--resolution 0.05 0.025]
         [--box x0:x1,y0:y1,z0:z1]
     .venv/bin/python bench/bench_maps.py prepare-compile --cache DIR
+    .venv/bin/python bench/bench_maps.py reach-stage --cache DIR [--repeats 5]
 
 `throughput`: one Panda region (default: 8 x 7 x 5 voxels at 5 cm around the paper's bench,
 all but a few inside its reach) built three times in one run: the serial loop in this process
@@ -16,6 +17,9 @@ only the voxels around them (the chunks of one voxel each that the lookups read)
 resolution, on a LocalCluster; exact D at every pose by the same computation; the mean and max
 |D(map) - D(exact)| for the nearest voxel and for trilinear interpolation, over all poses and
 over those the Panda reaches (exact D > 0); and the time of one lookup.
+
+`reach-stage --cache DIR`: the reachability stage of that spec in one process, from the maps
+in DIR against exact (the part of a compile that maps replace).
 
 `prepare-compile`: the maps of bench/ten_poses.asm's poses into the cache folder DIR (what a
 compile from maps reads), for timing `rolecast compile` from maps against the exact compile as
@@ -150,6 +154,42 @@ def prepare_compile(args: argparse.Namespace) -> None:
                    check=True)
 
 
+def reach_stage(args: argparse.Namespace) -> None:
+    """The reachability stage of bench/ten_poses.asm in this process, one worker, no disk
+    cache: D read from the maps in DIR (and the postures at the poses computed) against every
+    D computed exactly. Median of the repeats, after one warm-up that loads the models."""
+    import os
+
+    os.environ["ROLECAST_CACHE_DIR"] = str(args.cache)
+    from compiler.andor.load import load
+    from compiler.reach.map_catalog import agent_identities, cached_maps
+    from compiler.reach.pool import reachability
+    from compiler.reach.problem import reach_problems
+
+    loaded = load(ROOT / "bench" / "ten_poses.asm")
+    agents = load_agent_models(loaded.spec)
+    problems = reach_problems(loaded.spec, agents)
+    read: list[float] = []
+    with_maps: list[float] = []
+    exact: list[float] = []
+    for k in range(args.repeats + 1):
+        t0 = time.perf_counter()
+        maps = cached_maps(agent_identities(loaded.spec, agents))
+        t1 = time.perf_counter()
+        reachability(problems, workers=1, maps=maps)
+        t2 = time.perf_counter()
+        reachability(problems, workers=1)
+        t3 = time.perf_counter()
+        if k:
+            read.append(t1 - t0)
+            with_maps.append(t2 - t0)
+            exact.append(t3 - t2)
+    print(f"{len(problems)} (agent, pose), {len(maps)} maps: reading the maps "
+          f"{statistics.median(read):.3f} s, the stage from maps (reading included) "
+          f"{statistics.median(with_maps):.3f} s, exact {statistics.median(exact):.3f} s; "
+          f"ratio {statistics.median(with_maps) / statistics.median(exact):.2f}")
+
+
 def _region(text: str) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
     from compiler.cli.map_commands import region
 
@@ -173,6 +213,10 @@ def main() -> None:
     three = sub.add_parser("prepare-compile")
     three.add_argument("--cache", type=Path, required=True)
     three.set_defaults(run=prepare_compile)
+    four = sub.add_parser("reach-stage")
+    four.add_argument("--cache", type=Path, required=True)
+    four.add_argument("--repeats", type=int, default=5)
+    four.set_defaults(run=reach_stage)
     args = parser.parse_args()
     args.run(args)
 

@@ -37,6 +37,18 @@ def _files(store: Path) -> dict[str, bytes]:
             if p.is_file()}
 
 
+def _built(store: Path) -> int:
+    """Voxels of a map on disk with their D written (0 while there is no store yet)."""
+    import zarr
+
+    if not (store / "zarr.json").is_file():
+        return 0
+    try:
+        return int(np.isfinite(zarr.open_group(str(store), mode="r")["D"][...]).sum())
+    except (KeyError, OSError, ValueError):
+        return 0
+
+
 def test_a_map_built_on_a_local_cluster_has_the_serial_computation_s_values() -> None:
     from compiler.andor.load import load_spec
     from compiler.base.cluster import dask_client
@@ -144,19 +156,17 @@ def test_a_killed_build_resumed_gives_the_same_file(tmp_path: Path) -> None:
     process = subprocess.Popen([*args, "-o", str(killed)], cwd=ROOT, env=env,
                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                                start_new_session=True)
-    chunks = killed / "D" / "c"
     deadline = time.monotonic() + 120
     try:
         while time.monotonic() < deadline and process.poll() is None:
-            if chunks.is_dir() and sum(1 for p in chunks.rglob("*") if p.is_file()) >= 3:
+            if _built(killed) >= 3:
                 break
             time.sleep(0.02)
         assert process.poll() is None, "the build ended before it could be killed"
         os.killpg(process.pid, signal.SIGKILL)
     finally:
         process.wait(timeout=30)
-    left = sum(1 for p in chunks.rglob("*") if p.is_file())
-    assert 3 <= left < 36, "the kill came mid-build"
+    assert 3 <= _built(killed) < 36, "the kill came mid-build"
     resumed = subprocess.run([*args, "-o", str(killed)], cwd=ROOT, env=env, capture_output=True,
                              text=True, timeout=600)
     assert resumed.returncode == 0, resumed.stderr

@@ -41,6 +41,8 @@ if TYPE_CHECKING:
     from zarr import Group
 
 ChunkIndex = tuple[int, int, int]
+STORED = 8
+"""Voxels a side of a stored Zarr chunk, at least (`storage_chunk`)."""
 MapProgress = Callable[[int, int, int], None]
 """progress(chunks done, chunks in all, voxels done)"""
 
@@ -122,10 +124,11 @@ def open_store(path: str | Path, identity: MapIdentity, grid: Grid, model: Model
     group.attrs.update(wanted)
     shape = grid.shape
     codec = ZstdCodec(level=3, checksum=True)
-    group.create_array("R", shape=(len(model.tcps), *shape), chunks=(len(model.tcps), *grid.chunk),
+    stored = storage_chunk(grid)
+    group.create_array("R", shape=(len(model.tcps), *shape), chunks=(len(model.tcps), *stored),
                        dtype="int16", fill_value=-1, compressors=codec,
                        dimension_names=("tcp", "x", "y", "z"))
-    group.create_array("D", shape=shape, chunks=grid.chunk, dtype="float32",
+    group.create_array("D", shape=shape, chunks=stored, dtype="float32",
                        fill_value=float("nan"), compressors=codec,
                        dimension_names=("x", "y", "z"))
     for k, name in enumerate("xyz"):
@@ -142,15 +145,31 @@ def _remove_partial(target: Path) -> None:
         stray.unlink(missing_ok=True)
 
 
+def storage_chunk(grid: Grid) -> tuple[int, int, int]:
+    """The Zarr chunk of a map's arrays: at least STORED voxels a side, whatever the unit of
+    work (`grid.chunk`), so a map built one voxel at a time is still a few files to read. Only
+    the client writes, one unit after another, so units that share a stored chunk rewrite it in
+    turn (each write a whole file renamed into place)."""
+    return tuple(max(c, STORED) for c in grid.chunk)  # type: ignore[return-value]
+
+
 def built_chunks(group: Group, grid: Grid) -> set[ChunkIndex]:
-    """Chunks whose D and R are both complete (a chunk unreadable or partly filled is not)."""
-    done: set[ChunkIndex] = set()
+    """Units whose D and R are both complete (a unit unreadable or partly filled is not)."""
     r_array, d_array = array_of(group, "R"), array_of(group, "D")
+    try:
+        whole: tuple[np.ndarray, np.ndarray] | None = (np.asarray(d_array[...]),
+                                                        np.asarray(r_array[...]))
+    except Exception:  # noqa: BLE001 - a damaged chunk: look unit by unit below
+        whole = None
+    done: set[ChunkIndex] = set()
     for index in grid.chunks():
         where = grid.slices(index)
         try:
-            d = np.asarray(d_array[where])
-            r = np.asarray(r_array[(slice(None), *where)])
+            if whole is not None:
+                d, r = whole[0][where], whole[1][(slice(None), *where)]
+            else:
+                d = np.asarray(d_array[where])
+                r = np.asarray(r_array[(slice(None), *where)])
         except Exception:  # noqa: BLE001,S112 - a damaged chunk is one to build again
             continue
         if np.all(np.isfinite(d)) and np.all(r >= 0):
