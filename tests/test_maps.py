@@ -138,6 +138,28 @@ def test_a_map_named_by_the_spec_is_read_and_the_plan_says_so(tmp_path: Path) ->
     assert sources[("operator", "bench")]["note"] == "no map of this model and sampling"
 
 
+def test_a_map_in_the_cache_is_read_until_the_cache_is_cleared(tmp_path: Path) -> None:
+    cache = tmp_path / "cache"
+    built = _rolecast("map", "panda", "--region", REGION, "--chunk", "2", "--workers", "1",
+                      cache=cache)
+    assert built.returncode == 0, built.stderr
+    assert f"written to {cache / 'maps'}" in " ".join(built.stdout.split())
+    plan = tmp_path / "x.plan.json"
+    done = _rolecast("compile", str(ROOT / "examples" / "aluminium_frame.asm"), "-o", str(plan),
+                     cache=cache)
+    assert done.returncode == 0, done.stderr
+    sources = {(s["agent"], s["pose"]): s for s in json.loads(plan.read_text())["reach_sources"]}
+    assert sources[("cobot", "bench")]["source"] == "map"
+    cleared = _rolecast("cache", "clear", cache=cache)
+    assert "removed 1 reachability map" in cleared.stdout
+    again = _rolecast("compile", str(ROOT / "examples" / "aluminium_frame.asm"), "-o", str(plan),
+                      cache=cache)
+    assert again.returncode == 0, again.stderr
+    sources = {(s["agent"], s["pose"]): s for s in json.loads(plan.read_text())["reach_sources"]}
+    assert sources[("cobot", "bench")] == {"agent": "cobot", "pose": "bench", "source": "exact",
+                                          "map": None, "note": None}
+
+
 def test_a_missing_map_is_an_error_at_its_setting(tmp_path: Path) -> None:
     spec = _spec_naming(tmp_path, "absent.zarr")
     done = _rolecast("compile", str(spec), cache=tmp_path / "cache")

@@ -100,12 +100,18 @@ def _targets(args: argparse.Namespace, folder: Path) -> tuple[str, list[MapTarge
     return named, targets
 
 
-def _output(args: argparse.Namespace, target: MapTarget, several: bool) -> Path:
-    """Where a map goes: -o FILE (a folder of TYPE.zarr for several), else the cache."""
+def _output(args: argparse.Namespace, target: MapTarget, names: list[str]) -> Path:
+    """Where a map goes: -o FILE (for several, a folder of TYPE.zarr, or TYPE-AGENT.zarr where
+    agents of one type have models of their own), else the cache."""
     if args.output is None:
         return target.cache_path
     out = Path(args.output)
-    return out / f"{target.model.type_name}.zarr" if several else out
+    if len(names) == 1:
+        return out
+    name = target.model.type_name
+    if names.count(name) > 1:
+        name = f"{name}-{target.agents[0]}"
+    return out / f"{name}.zarr"
 
 
 def cmd_map(args: argparse.Namespace) -> int:
@@ -116,8 +122,8 @@ def cmd_map(args: argparse.Namespace) -> int:
 
     with tempfile.TemporaryDirectory(prefix="rolecast-map-") as folder:
         named, targets = _targets(args, Path(folder))
-    several = len(targets) > 1
-    outputs = [_output(args, t, several) for t in targets]
+    names = [t.model.type_name for t in targets]
+    outputs = [_output(args, t, names) for t in targets]
     for path in outputs:
         path.parent.mkdir(parents=True, exist_ok=True)
     try:

@@ -187,7 +187,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     cache = sub.add_parser("cache", help="manage the reachability cache")
     cache_sub = cache.add_subparsers(dest="cache", metavar="ACTION", required=True)
-    clear = cache_sub.add_parser("clear", help="delete every cached reachability index")
+    clear = cache_sub.add_parser("clear", help="delete every cached reachability index and map")
     clear.set_defaults(run=cmd_cache_clear)
 
     # Pictures of a plan: argparse only here, plotly and viser when a command runs.

@@ -1,5 +1,5 @@
 """The commands around the pipeline: `model human` (the 31-DOF worker as a URDF) and
-`cache clear` (forget every reachability index).
+`cache clear` (forget every reachability index and map).
 """
 
 from __future__ import annotations
@@ -36,4 +36,9 @@ def cmd_cache_clear(args: argparse.Namespace) -> int:
         f"removed {removed} cached reachability result{'s' if removed != 1 else ''} "
         f"from {cache.directory}"
     )
+    from compiler.reach.map_catalog import clear_cached_maps
+
+    maps, folder = clear_cached_maps()
+    if maps:
+        print(f"removed {maps} reachability map{'s' if maps != 1 else ''} from {folder}")
     return ExitCode.OK

@@ -10,6 +10,7 @@ entry is.
 
 from __future__ import annotations
 
+import shutil
 from collections.abc import Mapping
 from pathlib import Path
 
@@ -65,6 +66,19 @@ def spec_maps(spec: Spec, loaded: Mapping[str, LoadedAgent]) -> list[ReachMap]:
                      "build it again for this spec: `rolecast map SPEC -o FILE`")
     errors.raise_if_any()
     return found
+
+
+def clear_cached_maps(directory: str | Path | None = None) -> tuple[int, Path]:
+    """Remove every map of the cache's folder of maps (`rolecast cache clear`): how many, and
+    the folder."""
+    folder = Path(directory) if directory is not None else maps_directory()
+    removed = 0
+    if folder.is_dir():
+        for store in sorted(folder.iterdir()):
+            if store.is_dir():
+                shutil.rmtree(store, ignore_errors=True)
+                removed += store.suffix == ".zarr"
+    return removed, folder
 
 
 def resolve(name: str, spec_file: str) -> Path:
