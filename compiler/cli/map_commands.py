@@ -228,8 +228,10 @@ def cmd_layout(args: argparse.Namespace) -> int:
                                   progress=lambda done, total: bar("placements", done, total))
     except ClusterError as error:
         raise UsageError(str(error)) from None
-    _print_layout(out, spec, vary, outcomes, args.top, ranked(outcomes, spec.settings.objective))
+    best = ranked(outcomes, spec.settings.objective)
+    _print_best(out, spec, vary, best, args.top)
     out.print(heat_table(vary, outcomes))
+    _print_why(out, outcomes)
     if args.output is not None:
         write_png(vary, outcomes, args.output)
         out.print(f"heat map written to {args.output}")
@@ -240,7 +242,7 @@ def _where(where: dict[str, float]) -> str:
     return " ".join(f"{k}={v:g}" for k, v in where.items())
 
 
-def _print_layout(out: Any, spec: Any, vary: Any, outcomes: Any, top: int, best: Any) -> None:
+def _print_best(out: Any, spec: Any, vary: Any, best: Any, top: int) -> None:
     from rich.table import Table
 
     from compiler.layout.vary import spec_value
@@ -257,6 +259,11 @@ def _print_layout(out: Any, spec: Any, vary: Any, outcomes: Any, top: int, best:
         out.print(table)
     else:
         out.print(f"no placement of {vary.agent}.base has a feasible plan")
+
+
+def _print_why(out: Any, outcomes: Any) -> None:
+    """Why each infeasible placement is (grouped where the reasons are the same), and where D
+    was computed because no map answered."""
     grouped: dict[tuple[str, ...], list[str]] = {}
     for outcome in outcomes:
         if not outcome.feasible:

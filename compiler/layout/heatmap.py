@@ -83,7 +83,8 @@ def heat_table(vary: Vary, outcomes: Sequence[Outcome], measure: str = "cost") -
             else:
                 cells.append(Text(f"{cell:.3f}", style=f"black on {_colour(cell, low, high)}"))
         table.add_row(*cells)
-    table.caption = f"{INFEASIBLE}: no feasible plan (the reasons are listed below)"
+    if any(v is None for row in grid.cost for v in row):
+        table.caption = f"{INFEASIBLE}: no feasible plan (why: below)"
     return table
 
 
