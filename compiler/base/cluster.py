@@ -59,7 +59,10 @@ def dask_client(scheduler: str | None = None, workers: int | None = None) -> Ite
             return
         try:
             cluster = LocalCluster(n_workers=local_workers(workers), threads_per_worker=1,
-                                   processes=True, dashboard_address=None,
+                                   # The scheduler serves its health routes over HTTP even
+                                   # without a dashboard: on a free port, not 8787, so two
+                                   # builds on one machine never compete for it.
+                                   processes=True, dashboard_address="127.0.0.1:0",
                                    silence_logs=logging.ERROR)
         except (OSError, TimeoutError) as error:
             raise ClusterError(f"cannot start a local Dask cluster: {error}") from None
