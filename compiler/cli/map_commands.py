@@ -79,6 +79,10 @@ def _targets(args: argparse.Namespace, folder: Path) -> tuple[str, list[MapTarge
     if not spec.agents:
         raise UsageError(f"{args.target} declares no agent to map")
     if args.samples is not None:
+        from compiler.base.defaults import MAX_SAMPLES
+
+        if args.samples > MAX_SAMPLES:
+            raise UsageError(f"--samples must be at most {MAX_SAMPLES:,} (as the setting)")
         spec = spec.model_copy(update={"settings": spec.settings.model_copy(
             update={"samples": args.samples})})
     loaded = load_agent_models(spec)
