@@ -122,6 +122,17 @@ def test_a_map_of_another_model_is_refused_at_its_setting(tmp_path: Path) -> Non
     assert not (tmp_path / "x.plan.json").exists()
 
 
+def test_a_map_of_other_sampling_is_refused_saying_what_differs(tmp_path: Path) -> None:
+    done = _rolecast("map", "panda", "--region", "0.5:0.55,0:0.05,0.05:0.1", "--samples", "50",
+                     "--workers", "1", "-o", str(tmp_path / "coarse.zarr"), cache=tmp_path)
+    assert done.returncode == 0, done.stderr
+    spec = _spec_naming(tmp_path, "coarse.zarr")
+    refused = _rolecast("compile", str(spec), cache=tmp_path)
+    assert refused.returncode == 1
+    assert ("error: map 'coarse.zarr' does not fit agent 'cobot': it was built with samples "
+            "50; this spec has 100") in refused.stderr
+
+
 def test_a_map_named_by_the_spec_is_read_and_the_plan_says_so(tmp_path: Path) -> None:
     _tiny_map(tmp_path / "panda.zarr", tmp_path / "cache")
     spec = _spec_naming(tmp_path, "panda.zarr")
