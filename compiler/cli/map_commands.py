@@ -101,6 +101,13 @@ def _targets(args: argparse.Namespace, folder: Path) -> tuple[str, list[MapTarge
                            chunk=args.chunk, placements=placements)
     if not targets:
         raise UsageError(f"{args.target}: no pose of its tasks to map (give --region)")
+    from compiler.reach.map_file import MAX_VOXELS
+
+    for t in targets:
+        if t.grid.size * len(t.model.tcps) > MAX_VOXELS:
+            raise UsageError(f"a map of {t.model.type_name} at {args.resolution * 100:g} cm is "
+                             f"{t.grid.shape} voxels, beyond the {MAX_VOXELS:,} a compile "
+                             "reads: a coarser --resolution or a smaller --region")
     return named, targets
 
 
