@@ -234,6 +234,24 @@ def test_compile_from_maps_gives_the_exact_allocation(example: Path, tmp_path: P
     assert all(s["source"] == "exact" for s in b["reach_sources"])
     verified = _rolecast("verify", str(tmp_path / "maps.plan.json"), cache=cache)
     assert verified.returncode == 0, verified.stdout + verified.stderr
+    if example.stem == "aluminium_frame":
+        # Its poses lie on voxel centres of both agents' frames (the worker's included: both
+        # hands, feet and waist held), where a map's D is the exact D itself.
+        assert _reach_values(a) == _reach_values(b) and len(_reach_values(a)) >= 16
+
+
+def _reach_values(plan: object, path: str = "") -> dict[str, tuple[float, int]]:
+    """Every (D, R) the plan holds, by where it is."""
+    found: dict[str, tuple[float, int]] = {}
+    if isinstance(plan, dict):
+        if "D" in plan and "R" in plan:
+            found[path] = (plan["D"], plan["R"])
+        for key, value in plan.items():
+            found.update(_reach_values(value, f"{path}/{key}"))
+    elif isinstance(plan, list):
+        for k, value in enumerate(plan):
+            found.update(_reach_values(value, f"{path}/{k}"))
+    return found
 
 
 def test_a_build_on_a_running_scheduler_is_the_same_map(tmp_path: Path) -> None:
