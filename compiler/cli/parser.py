@@ -204,7 +204,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     cache = sub.add_parser("cache", help="manage the reachability cache")
     cache_sub = cache.add_subparsers(dest="cache", metavar="ACTION", required=True)
-    clear = cache_sub.add_parser("clear", help="delete every cached reachability index")
+    clear = cache_sub.add_parser("clear", help="delete every cached reachability index and map")
     clear.set_defaults(run=cmd_cache_clear)
 
     from compiler.cli.shift_commands import add_shift_command
@@ -216,4 +216,7 @@ def build_parser() -> argparse.ArgumentParser:
     from compiler.cli.picture_commands import add_picture_commands
 
     add_picture_commands(sub)
+    from compiler.cli.map_commands import add_map_commands
+
+    add_map_commands(sub)
     return parser

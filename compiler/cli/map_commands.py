@@ -1,0 +1,329 @@
+"""`rolecast map` (reachability maps built on a Dask cluster, compiler.reach.map_build) and
+`rolecast layout` (candidate base placements compiled with them, compiler.layout).
+
+This module declares the arguments and turns the user's words (a type or a spec, a region, a
+resolution) into map targets; Dask, zarr and the pipeline are imported when a command runs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+import sys
+import tempfile
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from compiler.base.defaults import ExitCode
+from compiler.cli.common import UsageError
+
+if TYPE_CHECKING:
+    from compiler.reach.map_targets import Box, MapTarget
+
+RESOLUTION = 0.05
+"""The default voxel size, m (5 cm: docs/performance.md for its agreement with exact D)."""
+
+_LENGTH = re.compile(r"^\s*([0-9]*\.?[0-9]+(?:[eE][-+]?[0-9]+)?)\s*(mm|cm|m)?\s*$")
+
+
+def length(text: str) -> float:
+    """`5cm`, `50mm`, `0.05m` or `0.05` (m) as metres, more than zero."""
+    match = _LENGTH.match(text)
+    if match is None:
+        raise argparse.ArgumentTypeError(f"expected a length such as 5cm, got {text!r}")
+    value = float(match.group(1)) * {"mm": 0.001, "cm": 0.01, "m": 1.0}[match.group(2) or "m"]
+    if not value > 0:
+        raise argparse.ArgumentTypeError("must be more than zero")
+    return value
+
+
+def region(text: str) -> Box:
+    """`x0:x1,y0:y1,z0:z1` in m, in the agent's own frame."""
+    axes = text.split(",")
+    if len(axes) != 3:
+        raise argparse.ArgumentTypeError(f"expected x0:x1,y0:y1,z0:z1 (m), got {text!r}")
+    low: list[float] = []
+    high: list[float] = []
+    for name, axis in zip("xyz", axes, strict=True):
+        ends = axis.split(":")
+        try:
+            a, b = (float(v) for v in ends) if len(ends) == 2 else (None, None)
+        except ValueError:
+            a = b = None
+        if a is None or b is None:
+            raise argparse.ArgumentTypeError(f"{name}: expected LOW:HIGH in m, got {axis!r}")
+        if b < a:
+            raise argparse.ArgumentTypeError(f"{name}: {b:g} is below {a:g}")
+        low.append(a)
+        high.append(b)
+    return (low[0], low[1], low[2]), (high[0], high[1], high[2])
+
+
+def _targets(args: argparse.Namespace, folder: Path) -> tuple[str, list[MapTarget]]:
+    """What to build: (what the user named, in words; the maps)."""
+    from compiler.andor.load import load_spec
+    from compiler.base.resources import specs_dir
+    from compiler.bodies.agents import load_agent_models
+    from compiler.reach.map_targets import spec_targets, type_spec
+
+    target = Path(args.target)
+    if target.is_file():
+        spec_path, named, whole = target, f"spec {args.target}", False
+    elif "/" not in args.target and (specs_dir() / f"{args.target}.asm").is_file():
+        spec_path, named, whole = type_spec(args.target, folder), f"type {args.target}", True
+    else:
+        shipped = ", ".join(sorted(p.stem for p in specs_dir().glob("*.asm")))
+        raise UsageError(f"{args.target} is neither a spec file nor a shipped agent type "
+                         f"({shipped})")
+    spec = load_spec(spec_path, args.include)
+    if not spec.agents:
+        raise UsageError(f"{args.target} declares no agent to map")
+    if args.samples is not None:
+        from compiler.base.defaults import MAX_SAMPLES
+
+        if args.samples > MAX_SAMPLES:
+            raise UsageError(f"--samples must be at most {MAX_SAMPLES:,} (as the setting)")
+        spec = spec.model_copy(update={"settings": spec.settings.model_copy(
+            update={"samples": args.samples})})
+    loaded = load_agent_models(spec)
+    placements = []
+    if args.vary:
+        from compiler.layout.vary import VaryError, parse_vary, placed
+
+        if whole:
+            raise UsageError("--vary maps a spec's poses from each placement: give a spec")
+        try:
+            vary = parse_vary(args.vary, spec)
+        except VaryError as error:
+            raise UsageError(str(error)) from None
+        placements = [placed(spec, vary.agent, where) for where in vary.candidates()]
+    targets = spec_targets(spec, loaded, args.resolution, region=args.region, reach=whole,
+                           chunk=args.chunk, placements=placements)
+    if not targets:
+        raise UsageError(f"{args.target}: no pose of its tasks to map (give --region)")
+    from compiler.reach.map_file import MAX_VOXELS
+
+    for t in targets:
+        if t.grid.size * len(t.model.tcps) > MAX_VOXELS:
+            raise UsageError(f"a map of {t.model.type_name} at {args.resolution * 100:g} cm is "
+                             f"{t.grid.shape} voxels, beyond the {MAX_VOXELS:,} a compile "
+                             "reads: a coarser --resolution or a smaller --region")
+    return named, targets
+
+
+def _output(args: argparse.Namespace, target: MapTarget, names: list[str]) -> Path:
+    """Where a map goes: -o FILE (for several, a folder of TYPE.zarr, or TYPE-AGENT.zarr where
+    agents of one type have models of their own), else the cache."""
+    if args.output is None:
+        return target.cache_path
+    out = Path(args.output)
+    if len(names) == 1:
+        return out
+    name = target.model.type_name
+    if names.count(name) > 1:
+        name = f"{name}-{target.agents[0]}"
+    return out / f"{name}.zarr"
+
+
+def cmd_map(args: argparse.Namespace) -> int:
+    from compiler.base.cluster import ClusterError, dask_client, describe
+    from compiler.reach.map_build import build_map
+    from compiler.reach.map_file import MapError
+    from compiler.report.progress import ProgressBar
+
+    with tempfile.TemporaryDirectory(prefix="rolecast-map-") as folder:
+        named, targets = _targets(args, Path(folder))
+    names = [t.model.type_name for t in targets]
+    outputs = [_output(args, t, names) for t in targets]
+    for path in outputs:
+        path.parent.mkdir(parents=True, exist_ok=True)
+    try:
+        with dask_client(args.scheduler, args.workers) as client:
+            print(f"mapping {named} on {describe(client)}", flush=True)
+            for target, path in zip(targets, outputs, strict=True):
+                label = f"map {target.model.type_name}"
+                with ProgressBar() as bar:
+                    def progress(done: int, total: int, voxels: int, label: str = label,
+                                 bar: Any = bar) -> None:
+                        bar(label, done, total)
+
+                    summary = build_map(path, target.model, target.identity, target.grid,
+                                        client, progress, target.chunks)
+                resumed = f", {summary.resumed} of them found built" if summary.resumed else ""
+                print(f"{label}: {summary.voxels} voxels in {summary.chunks} chunks{resumed} "
+                      f"({target.grid.resolution * 100:g} cm grid {target.grid.shape}, "
+                      f"{summary.seconds:.1f} s, {summary.rate:.1f} voxels/s) written to {path}",
+                      flush=True)
+    except ClusterError as error:
+        raise UsageError(str(error)) from None
+    except MapError as error:
+        print(f"rolecast: error: {error}", file=sys.stderr)
+        return ExitCode.INVALID
+    return ExitCode.OK
+
+
+def add_map_commands(sub: Any) -> None:
+    """Register `map` and `layout` with the subcommands."""
+    map_ = sub.add_parser(
+        "map", help="build reachability maps (D of eq. 2 on a voxel grid) on a Dask cluster",
+        description="Compute D of eq. (2) at every voxel centre of a grid in an agent's own "
+        "frame, exactly as the compile computes it at a pose, and store it as a Zarr map a "
+        "compile reads D from. For a shipped agent type the default region is its whole reach; "
+        "for a spec, around the poses its tasks use. A killed build continues where it "
+        "stopped when run again.")
+    map_.add_argument("target", metavar="AGENT_TYPE_OR_SPEC",
+                      help="a shipped agent type (panda, worker) or a .asm spec")
+    map_.add_argument("--region", type=region, default=None, metavar="x0:x1,y0:y1,z0:z1",
+                      help="the box to map, m, in the agent's frame (default: see above)")
+    map_.add_argument("--resolution", type=length, default=RESOLUTION,
+                      help="voxel size, e.g. 5cm (default 5cm)")
+    map_.add_argument("--samples", type=_positive, default=None,
+                      help="N of eq. (2) (default: the spec's `samples` setting)")
+    map_.add_argument("--chunk", type=_positive, default=8,
+                      help="voxels along each axis of a chunk, the unit of work and of "
+                      "resuming (default 8)")
+    map_.add_argument("-o", "--output", default=None, metavar="FILE",
+                      help="the map (a .zarr folder; for a spec with several models, a folder "
+                      "of TYPE.zarr maps); default: the cache, where every compile finds it")
+    map_.add_argument("--vary", nargs="+", default=None, metavar="AGENT.base COORD=FROM:TO:STEP",
+                      help="for a spec: also the voxels around its poses from each of these "
+                      "placements (as `rolecast layout --vary` takes them)")
+    map_.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
+                      help="a running Dask scheduler (default: a local cluster)")
+    map_.add_argument("--workers", type=_positive, default=None,
+                      help="worker processes of the local cluster (default: one per core)")
+    map_.add_argument("--include", action="append", default=[], metavar="DIR",
+                      help="a folder the spec's imports may come from")
+    map_.set_defaults(run=cmd_map)
+    add_layout_command(sub)
+
+
+def _positive(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError("must be at least 1")
+    return value
+
+
+def cmd_layout(args: argparse.Namespace) -> int:
+    from compiler.base.cluster import ClusterError, dask_client, describe
+    from compiler.cli.common import console, load_checked
+    from compiler.layout.heatmap import heat_table, write_png
+    from compiler.layout.search import layout_maps, ranked, search
+    from compiler.layout.vary import VaryError, parse_vary
+    from compiler.report.progress import ProgressBar
+
+    if args.output is not None:
+        from compiler.base.atomic import check_writable
+
+        check_writable(args.output)
+    loaded = load_checked(args.spec, args.include, assembly=True)
+    spec, graph = loaded.spec, loaded.graph
+    try:
+        vary = parse_vary(args.vary, spec)
+    except VaryError as error:
+        raise UsageError(str(error)) from None
+    maps = layout_maps(spec, use_cache=not args.no_cache)
+    out = console()
+    try:
+        with dask_client(args.scheduler, args.workers) as client:
+            count = len(vary.candidates())
+            print(f"placing {vary.agent}: {count} placement{'s' if count != 1 else ''} on "
+                  f"{describe(client)}, D from {len(maps)} map{'s' if len(maps) != 1 else ''}",
+                  flush=True)
+            with ProgressBar() as bar:
+                outcomes = search(spec, graph, vary, maps, client, time_limit=args.time_limit,
+                                  progress=lambda done, total: bar("placements", done, total))
+    except ClusterError as error:
+        raise UsageError(str(error)) from None
+    best = ranked(outcomes, spec.settings.objective)
+    _print_best(out, spec, vary, best, args.top)
+    out.print(heat_table(vary, outcomes))
+    _print_why(out, outcomes)
+    if args.output is not None:
+        write_png(vary, outcomes, args.output)
+        out.print(f"heat map written to {args.output}")
+    return ExitCode.OK if any(o.feasible for o in outcomes) else ExitCode.INVALID
+
+
+def _where(where: dict[str, float]) -> str:
+    return " ".join(f"{k}={v:g}" for k, v in where.items())
+
+
+def _print_best(out: Any, spec: Any, vary: Any, best: Any, top: int) -> None:
+    from rich.table import Table
+
+    from compiler.layout.vary import spec_value
+
+    own = {a.name: spec_value(spec, vary.agent, a.name) for a in vary.axes}
+    table = Table(title=f"best placements of {vary.agent}.base (the spec's: {_where(own)})")
+    for name in ("", *(a.name for a in vary.axes), "cost", "makespan (s)", "D from maps"):
+        table.add_column(name, justify="right")
+    for rank, outcome in enumerate(best[:top], 1):
+        table.add_row(str(rank), *(f"{outcome.where[a.name]:g}" for a in vary.axes),
+                      f"{outcome.cost:.3f}", f"{outcome.makespan:.1f}",
+                      f"{outcome.from_map} of {outcome.from_map + outcome.exact}")
+    if best:
+        out.print(table)
+    else:
+        out.print(f"no placement of {vary.agent}.base has a feasible plan")
+
+
+def _print_why(out: Any, outcomes: Any) -> None:
+    """Why each infeasible placement is (grouped where the reasons are the same), and where D
+    was computed because no map answered."""
+    grouped: dict[tuple[str, ...], list[str]] = {}
+    for outcome in outcomes:
+        if not outcome.feasible:
+            grouped.setdefault(outcome.why, []).append(_where(outcome.where))
+    for why, places in grouped.items():
+        out.print(f"infeasible at {', '.join(places)}:", highlight=False)
+        for line in why:
+            out.print(f"  {line}", highlight=False)
+    exact = sorted({n for o in outcomes for n in o.outside})
+    if exact:
+        out.print(f"D computed exactly where no map answers ({len(exact)} cases, e.g. "
+                  f"{exact[0]}); `rolecast map SPEC --region ...` maps them", highlight=False)
+
+
+def add_layout_command(sub: Any) -> None:
+    layout = sub.add_parser(
+        "layout", help="the plan's cost for each candidate base placement of an agent, with "
+        "the reachability maps, on a Dask cluster",
+        description="Compile the spec once per placement of AGENT's base (every combination "
+        "of the ranges), D read from the reachability maps (the spec's `map` setting and the "
+        "cache's), each placement a task on a Dask cluster; print the best placements, a "
+        "heat map of the cost over the varied coordinates, and why the infeasible ones are.")
+    layout.add_argument("spec")
+    layout.add_argument("--vary", nargs="+", required=True,
+                        metavar="AGENT.base COORD=FROM:TO:STEP",
+                        help="the agent and the ranges of x, y, z (m, world frame) and yaw "
+                        "(deg), e.g. --vary operator.base x=0.8:1.4:0.05 yaw=150:210:30")
+    layout.add_argument("-o", "--output", default=None, metavar="FILE.png",
+                        help="also write the heat map as a PNG")
+    layout.add_argument("--top", type=_positive, default=5,
+                        help="best placements listed (default 5)")
+    layout.add_argument("--time-limit", type=_seconds, default=None,
+                        help="seconds for the solver per placement (default: the spec's)")
+    layout.add_argument("--no-cache", action="store_true",
+                        help="read only the maps the spec names (not the cache's)")
+    layout.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
+                        help="a running Dask scheduler (default: a local cluster)")
+    layout.add_argument("--workers", type=_positive, default=None,
+                        help="worker processes of the local cluster (default: one per core)")
+    layout.add_argument("--include", action="append", default=[], metavar="DIR",
+                        help="a folder the spec's imports may come from")
+    layout.set_defaults(run=cmd_layout)
+
+
+def _seconds(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number of seconds, got {text!r}") from None
+    if not value > 0:
+        raise argparse.ArgumentTypeError("must be more than zero")
+    return value
