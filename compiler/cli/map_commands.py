@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from compiler.base.defaults import ExitCode
-from compiler.cli.common import UsageError
+from compiler.cli.common import UsageError, positive_int, positive_seconds
 
 if TYPE_CHECKING:
     from compiler.reach.map_targets import Box, MapTarget
@@ -177,9 +177,9 @@ def add_map_commands(sub: Any) -> None:
                       help="the box to map, m, in the agent's frame (default: see above)")
     map_.add_argument("--resolution", type=length, default=RESOLUTION,
                       help="voxel size, e.g. 5cm (default 5cm)")
-    map_.add_argument("--samples", type=_positive, default=None,
+    map_.add_argument("--samples", type=positive_int, default=None,
                       help="N of eq. (2) (default: the spec's `samples` setting)")
-    map_.add_argument("--chunk", type=_positive, default=8,
+    map_.add_argument("--chunk", type=positive_int, default=8,
                       help="voxels along each axis of a chunk, the unit of work and of "
                       "resuming (default 8)")
     map_.add_argument("-o", "--output", default=None, metavar="FILE",
@@ -190,22 +190,12 @@ def add_map_commands(sub: Any) -> None:
                       "placements (as `rolecast layout --vary` takes them)")
     map_.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
                       help="a running Dask scheduler (default: a local cluster)")
-    map_.add_argument("--workers", type=_positive, default=None,
+    map_.add_argument("--workers", type=positive_int, default=None,
                       help="worker processes of the local cluster (default: one per core)")
     map_.add_argument("--include", action="append", default=[], metavar="DIR",
                       help="a folder the spec's imports may come from")
     map_.set_defaults(run=cmd_map)
     add_layout_command(sub)
-
-
-def _positive(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError("must be at least 1")
-    return value
 
 
 def cmd_layout(args: argparse.Namespace) -> int:
@@ -304,26 +294,16 @@ def add_layout_command(sub: Any) -> None:
                         "(deg), e.g. --vary operator.base x=0.8:1.4:0.05 yaw=150:210:30")
     layout.add_argument("-o", "--output", default=None, metavar="FILE.png",
                         help="also write the heat map as a PNG")
-    layout.add_argument("--top", type=_positive, default=5,
+    layout.add_argument("--top", type=positive_int, default=5,
                         help="best placements listed (default 5)")
-    layout.add_argument("--time-limit", type=_seconds, default=None,
+    layout.add_argument("--time-limit", type=positive_seconds, default=None,
                         help="seconds for the solver per placement (default: the spec's)")
     layout.add_argument("--no-cache", action="store_true",
                         help="read only the maps the spec names (not the cache's)")
     layout.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
                         help="a running Dask scheduler (default: a local cluster)")
-    layout.add_argument("--workers", type=_positive, default=None,
+    layout.add_argument("--workers", type=positive_int, default=None,
                         help="worker processes of the local cluster (default: one per core)")
     layout.add_argument("--include", action="append", default=[], metavar="DIR",
                         help="a folder the spec's imports may come from")
     layout.set_defaults(run=cmd_layout)
-
-
-def _seconds(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number of seconds, got {text!r}") from None
-    if not value > 0:
-        raise argparse.ArgumentTypeError("must be more than zero")
-    return value

@@ -14,6 +14,7 @@ from typing import Any, NoReturn
 from compiler.base.choices import SOLVERS
 from compiler.base.defaults import BODY_HEIGHT, BODY_MASS, ExitCode
 from compiler.base.version import __version__
+from compiler.cli.common import positive_int, positive_seconds
 from compiler.cli.compile_commands import cmd_compile, cmd_costs
 from compiler.cli.plan_commands import cmd_run, cmd_schema, cmd_verify
 from compiler.cli.spec_commands import cmd_check, cmd_fmt, cmd_graph
@@ -23,7 +24,7 @@ from compiler.cli.tool_commands import cmd_cache_clear, cmd_model_human
 def _add_compute_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--workers",
-        type=_positive_int,
+        type=positive_int,
         default=None,
         help="processes for the reachability indices (default: number of cores)",
     )
@@ -42,31 +43,11 @@ def _add_include_option(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def _positive_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number of seconds, got {text!r}") from None
-    if not value > 0:
-        raise argparse.ArgumentTypeError("must be more than zero")
-    return value
-
-
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError("must be at least 1")
-    return value
-
-
 def cycles(text: str) -> int:
     """A number of cycles of a shift: 1 to MAX_CYCLES."""
     from compiler.base.defaults import MAX_CYCLES
 
-    value = _positive_int(text)
+    value = positive_int(text)
     if value > MAX_CYCLES:
         raise argparse.ArgumentTypeError(f"at most {MAX_CYCLES} cycles")
     return value
@@ -76,7 +57,7 @@ def add_run_arguments(run: argparse.ArgumentParser) -> None:
     """The arguments of `rolecast run` (and of `python -m tui`, which is the same command)."""
     run.add_argument("target", metavar="SPEC_OR_PLAN",
                      help="a .asm spec (compiled first) or a .plan.json plan")
-    run.add_argument("--speed", type=_positive_float, default=1.0,
+    run.add_argument("--speed", type=positive_seconds, default=1.0,
                      help="simulated seconds per real second (default 1)")
     run.add_argument("--manual", action="store_true",
                      help="no simulated worker: every gesture is a key press")
@@ -168,7 +149,7 @@ def build_parser() -> argparse.ArgumentParser:
                           "NAME.plan.json beside the spec; standard output for a spec from `-`)")
     compile_.add_argument("--solver", choices=SOLVERS, default=None,
                           help="cpsat (default: the spec's setting) or the paper's A* reference")
-    compile_.add_argument("--time-limit", type=_positive_float, default=None,
+    compile_.add_argument("--time-limit", type=positive_seconds, default=None,
                           help="seconds for the solver (default: the spec's setting, 30 s)")
     _add_compute_options(compile_)
     _add_include_option(compile_)
@@ -209,7 +190,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     from compiler.cli.shift_commands import add_shift_command
 
-    add_shift_command(sub, cycles, _positive_float, _add_compute_options,
+    add_shift_command(sub, cycles, positive_seconds, _add_compute_options,
                       _add_include_option)
 
     # Pictures of a plan: argparse only here, plotly and viser when a command runs.
