@@ -270,3 +270,32 @@ def test_a_build_on_a_running_scheduler_is_the_same_map(tmp_path: Path) -> None:
                       "-o", str(tmp_path / "local.zarr"), cache=tmp_path)
     assert local.returncode == 0, local.stderr
     assert _files(tmp_path / "remote.zarr") == _files(tmp_path / "local.zarr")
+
+
+def test_verify_spec_of_an_exact_plan_ignores_a_map_the_cache_gained_since(
+        tmp_path: Path) -> None:
+    """A plan whose D were all computed is compared with D computed again, not with a map that
+    came into the cache after it was compiled (review: `verify --spec` reported the map's
+    interpolated D as the plan's wrong costs). On a 4 cm grid the bench is no voxel centre, so
+    the map's D is interpolated and differs from the exact one."""
+    cache = tmp_path / "cache"
+    plan = tmp_path / "x.plan.json"
+    example = str(ROOT / "examples" / "aluminium_frame.asm")
+    done = _rolecast("compile", example, "--no-cache", "-o", str(plan), cache=cache)
+    assert done.returncode == 0, done.stderr
+    built = _rolecast("map", "panda", "--region", "0.45:0.6,-0.05:0.05,0.05:0.15",
+                      "--resolution", "4cm", "--chunk", "2", "--workers", "1", cache=cache)
+    assert built.returncode == 0, built.stderr
+    from_map = tmp_path / "from-map.plan.json"
+    again = _rolecast("compile", example, "-o", str(from_map), cache=cache)
+    assert again.returncode == 0, again.stderr
+    assert "D from reachability maps at" in again.stdout
+    mapped = {(s["agent"], s["pose"]): s for s in json.loads(from_map.read_text())["reach_sources"]}
+    assert mapped[("cobot", "bench")]["source"] == "map"
+    checked = _rolecast("verify", str(plan), "--spec", example, cache=cache)
+    assert checked.returncode == 0, checked.stderr
+    assert json.loads(from_map.read_text())["objective"] != json.loads(plan.read_text())[
+        "objective"]  # the map's D is not the exact D: the comparison above could fail
+    checked = _rolecast("verify", str(from_map), "--spec", example, cache=cache)
+    assert checked.returncode == 0, checked.stderr
+    assert "D of the plan came from reachability maps" in checked.stderr

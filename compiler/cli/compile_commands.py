@@ -92,6 +92,13 @@ def cmd_compile(args: argparse.Namespace) -> int:
     console.print(timeline(plan))
     for line in solver_summary(plan):
         console.print(line, highlight=False)
+    from_maps = sorted({s.map or "?" for s in plan.reach_sources if s.source == "map"})
+    if from_maps:
+        count = sum(s.source == "map" for s in plan.reach_sources)
+        console.print(f"D from reachability maps at {count} of {len(plan.reach_sources)} "
+                      f"(agent, pose): {', '.join(from_maps)} (interpolated; the plan's "
+                      "reach_sources; with --no-cache only the maps the spec names are read)",
+                      highlight=False)
     console.print("plan written to standard output" if output == STDIN else
                   f"plan written to {output}")
     return ExitCode.OK

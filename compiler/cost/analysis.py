@@ -46,15 +46,17 @@ def analyse(
     use_cache: bool = True,
     progress: Progress | None = None,
     include: Iterable[str | os.PathLike[str]] = (),
+    maps: Sequence[ReachMap] | None = None,
 ) -> Analysis:
     """Parse, check, load the agents' models, compute reachability and the cost table.
 
     `include`: folders besides the spec's own that its imports may come from (--include). D
     is read from the maps the spec names and, unless `use_cache` is False, from maps in the
-    cache that fit an agent (compiler.reach.map_catalog); elsewhere it is computed."""
+    cache that fit an agent (compiler.reach.map_catalog); elsewhere it is computed. `maps`
+    given: exactly these (an empty list: every D computed, as a plan without maps had it)."""
     loaded = load(path, include)
     return analyse_spec(loaded.spec, loaded.graph, workers=workers, use_cache=use_cache,
-                        progress=progress)
+                        progress=progress, maps=maps)
 
 
 def analyse_spec(

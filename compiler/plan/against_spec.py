@@ -128,8 +128,16 @@ def against_spec(plan: Plan, spec_path: str | os.PathLike[str], *,
     """
     from compiler.cost.analysis import analyse
 
-    analysis = analyse(spec_path, workers=workers, use_cache=use_cache, include=include)
+    # D as the plan had it: computed everywhere for a plan that read no map (a map the cache
+    # gained since must not change the reference), else from the maps a compile reads now.
+    from_maps = [s for s in plan.reach_sources if s.source == "map"]
+    analysis = analyse(spec_path, workers=workers, use_cache=use_cache, include=include,
+                       maps=None if from_maps else [])
     check = SpecCheck()
+    if from_maps:
+        check.notes.append(f"{len(from_maps)} D of the plan came from reachability maps "
+                           "(reach_sources): they are compared with the maps the spec names and "
+                           "the cache holds now")
     if analysis.spec.sha256 != plan.spec.sha256:
         check.notes.append(f"the plan was compiled from another text of the spec (sha256 "
                            f"{plan.spec.sha256[:12]}…, the spec is now "
