@@ -327,3 +327,29 @@ def test_the_command_takes_a_takt_breaks_and_a_threshold(cache: Path, tmp_path: 
     assert all("would rise over 0.7" in c.why for c in again)
     assert "breaks taken: 1" in done.stdout and "(adapt threshold 0.7)" in done.stdout
     assert out.with_name("t.shift.html").is_file()
+
+
+def test_a_cycle_plan_short_of_a_proven_converged_solve_says_so(
+        frame_shift: tuple[subprocess.CompletedProcess[str], dict[str, Any], Path]) -> None:
+    """A cycle whose solve is FEASIBLE only, or whose fatigue recost did not converge, is not
+    shown as plainly "solved" (review: four such cycles of a tired worker's shift read
+    "solved", and the task that moved in them looked like the team's choice)."""
+    from rich.console import Console
+
+    from compiler.report.shift import cycle_table, summary_lines
+
+    _, data, _ = frame_shift
+    shift = Shift.model_validate(data)
+    cycles = list(shift.cycles)
+    assert cycles[2].solver is not None and cycles[2].solver.status == "OPTIMAL"
+    weak = cycles[2].solver.model_copy(update={"status": "FEASIBLE", "converged": False})
+    cycles[2] = cycles[2].model_copy(update={"solver": weak})
+    shown = shift.model_copy(update={"cycles": cycles})
+    console = Console(width=200, record=True)
+    console.print(cycle_table(shown))
+    row = next(line for line in console.export_text().splitlines()
+               if line.strip().startswith("│") and line.split("│")[1].strip() == "3")
+    assert "not proven optimal" in row and "fatigue recost not converged" in row
+    warned = [line for line in summary_lines(shown) if line.startswith("warning:")]
+    assert any("(cycles 3;" in line for line in warned), warned
+    assert not any("less than a solved" in line for line in summary_lines(shift))

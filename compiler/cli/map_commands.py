@@ -250,12 +250,17 @@ def _print_best(out: Any, spec: Any, vary: Any, best: Any, top: int) -> None:
 
     own = {a.name: spec_value(spec, vary.agent, a.name) for a in vary.axes}
     table = Table(title=f"best placements of {vary.agent}.base (the spec's: {_where(own)})")
-    for name in ("", *(a.name for a in vary.axes), "cost", "makespan (s)", "D from maps"):
+    for name in ("", *(a.name for a in vary.axes), "cost", "makespan (s)", "D from maps",
+                 "solver"):
         table.add_column(name, justify="right")
     for rank, outcome in enumerate(best[:top], 1):
+        # A placement's plan less than OPTIMAL says so: its cost may rank it above a better one.
         table.add_row(str(rank), *(f"{outcome.where[a.name]:g}" for a in vary.axes),
                       f"{outcome.cost:.3f}", f"{outcome.makespan:.1f}",
-                      f"{outcome.from_map} of {outcome.from_map + outcome.exact}")
+                      f"{outcome.from_map} of {outcome.from_map + outcome.exact}",
+                      "optimal" if outcome.status == "OPTIMAL" else
+                      f"{outcome.status} (degraded)" if outcome.status == "HEURISTIC" else
+                      f"{outcome.status} (not proven optimal)")
     if best:
         out.print(table)
     else:

@@ -50,8 +50,7 @@ def cycle_table(shift: Shift) -> Table:
     table.add_column("moved")
     for cycle in shift.cycles:
         plan = "solved" if cycle.solved else "kept"
-        if cycle.solver is not None and cycle.solver.status == "HEURISTIC":
-            plan += " (heuristic: degraded)"
+        plan += "".join(f" ({why})" for why in _degraded(cycle))
         if cycle.takt_missed:
             plan += ", missed takt"
         table.add_row(
@@ -103,7 +102,29 @@ def summary_lines(shift: Shift) -> list[str]:
                                  for b in shift.breaks[:6])
                      + (", ..." if len(shift.breaks) > 6 else "") + ")")
     lines.extend(f"warning: {w}" for w in s.warnings)
+    weak = [c.index for c in shift.cycles if _degraded(c)]
+    if weak:
+        shown = ", ".join(map(str, weak[:12])) + (", ..." if len(weak) > 12 else "")
+        lines.append(f"warning: {len(weak)} cycle plan{'s are' if len(weak) != 1 else ' is'} "
+                     f"less than a solved, converged allocation (cycles {shown}; the table says "
+                     "how): a task that moves in such a cycle may be the solver's, not the "
+                     "team's, near tie")
     return lines
+
+
+def _degraded(cycle: ShiftCycle) -> list[str]:
+    """How a cycle's plan falls short of a proven, converged solve (empty: it does not)."""
+    solver = cycle.solver
+    if solver is None:
+        return []
+    out = []
+    if solver.status == "HEURISTIC":
+        out.append("heuristic: degraded")
+    elif solver.status != "OPTIMAL":
+        out.append("not proven optimal")
+    if not solver.converged:
+        out.append("fatigue recost not converged")
+    return out
 
 
 def _column_peaks(points: Sequence[Sequence[float]], end: float, width: int) -> list[float]:
