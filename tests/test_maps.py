@@ -299,3 +299,34 @@ def test_verify_spec_of_an_exact_plan_ignores_a_map_the_cache_gained_since(
     checked = _rolecast("verify", str(from_map), "--spec", example, cache=cache)
     assert checked.returncode == 0, checked.stderr
     assert "D of the plan came from reachability maps" in checked.stderr
+
+
+def test_an_absurd_resolution_is_refused_not_wrapped_into_a_small_grid(tmp_path: Path) -> None:
+    """1e-9 mm over a Panda's reach is ~1e37 voxels: int64 wrapped it negative and the size
+    check let it through to a build that never ends (review)."""
+    done = _rolecast("map", "panda", "--resolution", "1e-9mm", "-o", str(tmp_path / "x.zarr"),
+                     cache=tmp_path / "cache")
+    assert done.returncode == 2, done.stdout + done.stderr  # a usage error, as --region's
+    assert "beyond the 20,000,000 a compile reads" in done.stderr
+    assert not (tmp_path / "x.zarr").exists()
+
+
+@pytest.mark.parametrize(("key", "value"), [("resolution", 0), ("origin", ["NaN", 0, 0])])
+def test_a_damaged_map_in_the_cache_is_passed_over(tmp_path: Path, key: str,
+                                                   value: object) -> None:
+    """A cache entry whose grid makes no sense is not used (as a damaged reachability entry is),
+    never a ZeroDivisionError or ValueError out of every compile (review)."""
+    cache = tmp_path / "cache"
+    built = _rolecast("map", "panda", "--region", REGION, "--chunk", "2", "--workers", "1",
+                      cache=cache)
+    assert built.returncode == 0, built.stderr
+    (store,) = (cache / "maps").glob("*.zarr")
+    meta = store / "zarr.json"
+    data = json.loads(meta.read_text())
+    data["attributes"]["rolecast_map"]["grid"][key] = value
+    meta.write_text(json.dumps(data).replace('"NaN"', "NaN"))
+    plan = tmp_path / "x.plan.json"
+    done = _rolecast("compile", str(ROOT / "examples" / "aluminium_frame.asm"), "-o", str(plan),
+                     cache=cache)
+    assert done.returncode == 0, done.stderr
+    assert {s["source"] for s in json.loads(plan.read_text())["reach_sources"]} == {"exact"}

@@ -85,7 +85,9 @@ class Grid:
 
     @property
     def size(self) -> int:
-        return int(np.prod(self.shape))
+        # Python integers: numpy's int64 product wraps for an absurd resolution and a huge grid
+        # would pass for a small one.
+        return math.prod(int(n) for n in self.shape)
 
     @property
     def high(self) -> tuple[float, float, float]:
@@ -140,4 +142,11 @@ class Grid:
         chunk = tuple(int(v) for v in data["chunk"])  # type: ignore[attr-defined]
         if len(origin) != 3 or len(shape) != 3 or len(chunk) != 3:
             raise ValueError("a grid has three axes")
-        return cls(origin, float(data["resolution"]), shape, chunk)  # type: ignore[arg-type]
+        resolution = float(data["resolution"])  # type: ignore[arg-type]
+        if not (math.isfinite(resolution) and resolution > 0.0):
+            raise ValueError(f"a grid's resolution must be a length above zero, not {resolution}")
+        if not all(math.isfinite(v) for v in origin):
+            raise ValueError(f"a grid's origin must be finite, not {list(origin)}")
+        if min(shape) < 1 or min(chunk) < 1:
+            raise ValueError("a grid has at least one voxel and one voxel per chunk per axis")
+        return cls(origin, resolution, shape, chunk)
