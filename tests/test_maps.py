@@ -330,3 +330,25 @@ def test_a_damaged_map_in_the_cache_is_passed_over(tmp_path: Path, key: str,
                      cache=cache)
     assert done.returncode == 0, done.stderr
     assert {s["source"] for s in json.loads(plan.read_text())["reach_sources"]} == {"exact"}
+
+
+@pytest.mark.parametrize(("args", "said"), [
+    (["map", "panda", "--region", "nan:0.6,-0.05:0.05,0.05:0.15"],
+     "argument --region: x: expected LOW:HIGH in m, got 'nan:0.6'"),
+    (["map", "panda", "--region", "0.45:inf,-0.05:0.05,0.05:0.15"],
+     "argument --region: x: expected LOW:HIGH in m, got '0.45:inf'"),
+    (["map", "panda", "--region", REGION, "--scheduler", "garbage"],
+     "cannot reach the Dask scheduler at garbage"),
+    (["map", "panda", "--region", REGION, "-o", "/proc/x.zarr"],
+     "rolecast: error: cannot write /proc/x.zarr:"),
+    (["layout", str(ROOT / "examples" / "aluminium_frame.asm"), "--vary", "operator.base",
+      "x=0:1e300:1e-300"], "more than 10,000 values"),
+    (["layout", str(ROOT / "examples" / "aluminium_frame.asm"), "--vary", "operator.base",
+      "x=0:1e9:1"], "more than 10,000 values"),
+])
+def test_bad_map_and_layout_arguments_are_one_line(tmp_path: Path, args: list[str],
+                                                   said: str) -> None:
+    """Each was an internal error (exit 70) or a hang before (review)."""
+    done = _rolecast(*args, cache=tmp_path / "cache")
+    assert done.returncode in (1, 2), done.stderr
+    assert said in done.stderr and "internal error" not in done.stderr, done.stderr

@@ -51,7 +51,7 @@ def dask_client(scheduler: str | None = None, workers: int | None = None) -> Ite
         if scheduler is not None:
             try:
                 client = Client(scheduler, timeout=CONNECT_TIMEOUT)
-            except (OSError, TimeoutError) as error:
+            except (OSError, TimeoutError, ValueError) as error:  # ValueError: no address
                 raise ClusterError(f"cannot reach the Dask scheduler at {scheduler}: "
                                    f"{error}") from None
             with client:

@@ -8,6 +8,7 @@ resolution) into map targets; Dask, zarr and the pipeline are imported when a co
 from __future__ import annotations
 
 import argparse
+import math
 import re
 import sys
 import tempfile
@@ -50,7 +51,7 @@ def region(text: str) -> Box:
             a, b = (float(v) for v in ends) if len(ends) == 2 else (None, None)
         except ValueError:
             a = b = None
-        if a is None or b is None:
+        if a is None or b is None or not (math.isfinite(a) and math.isfinite(b)):
             raise argparse.ArgumentTypeError(f"{name}: expected LOW:HIGH in m, got {axis!r}")
         if b < a:
             raise argparse.ArgumentTypeError(f"{name}: {b:g} is below {a:g}")

@@ -88,7 +88,11 @@ def _axis(text: str) -> Axis:
     low, high, step = numbers
     if step <= 0 or high < low:
         raise VaryError(f"--vary {text}: needs FROM <= TO and a STEP more than zero")
-    count = int(math.floor((high - low) / step + 1e-9)) + 1
+    spread = (high - low) / step
+    if not math.isfinite(spread) or spread + 1 > MAX_CANDIDATES:
+        # Counted before a value is made: 0:1e9:1 would build a billion of them first.
+        raise VaryError(f"--vary {text}: more than {MAX_CANDIDATES:,} values (a coarser step?)")
+    count = int(math.floor(spread + 1e-9)) + 1
     return Axis(name, tuple(round(low + k * step, 9) + 0.0 for k in range(count)))
 
 

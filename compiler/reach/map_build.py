@@ -23,6 +23,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from compiler.base.atomic import WriteError
 from compiler.base.choices import AgentKind
 from compiler.bodies.ik_settings import LoopSettings, Tolerances
 from compiler.reach.map_file import (
@@ -120,7 +121,10 @@ def open_store(path: str | Path, identity: MapIdentity, grid: Grid, model: Model
     # leaves no store that looks like this map but lacks an array.
     staging = target.with_name(f".{target.name}.{os.getpid()}.new")
     shutil.rmtree(staging, ignore_errors=True)
-    group = zarr.open_group(str(staging), mode="w-", zarr_format=3)
+    try:
+        group = zarr.open_group(str(staging), mode="w-", zarr_format=3)
+    except OSError as error:  # a folder missing or not writable: the user's to fix
+        raise WriteError(target, (error.strerror or str(error)).lower()) from None
     group.attrs.update(wanted)
     shape = grid.shape
     codec = ZstdCodec(level=3, checksum=True)
