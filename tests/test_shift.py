@@ -298,6 +298,8 @@ def test_cycles_start_on_the_takt_and_those_that_miss_it_are_reported(cache: Pat
     (["--takt", "3 minuts"], "--takt:1:3: error: unknown unit of time 'minuts'"),
     (["--adapt", "threshold"], "needs one value V"),
     (["--adapt", "sometimes"], "expected one of never, cycle, threshold"),
+    (["--takt", "1e400"], "--takt:1:1: error: the takt of 1e400 is more than 30 years"),
+    (["--takt", "-5"], "--takt:1:1: error: the takt must be more than zero, found -5"),
 ])
 def test_a_bad_argument_is_a_clear_error(args: list[str], expected: str, cache: Path) -> None:
     done = _rolecast("shift", str(FRAME), "--cycles", "2", *args, cache=cache)

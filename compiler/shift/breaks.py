@@ -147,12 +147,12 @@ class _Reader:
             self.at += 1
             scale, end = UNITS[unit.text.lower()], unit.column + len(unit.text)
         seconds = value * scale
-        if not math.isfinite(seconds) or seconds <= 0:
+        if not math.isfinite(seconds) or seconds > 1e9:
+            raise _error(self.argument, self.text, token.column, end,
+                         f"{what} of {token.text} is more than 30 years")
+        if seconds <= 0:
             raise _error(self.argument, self.text, token.column, end,
                          f"{what} must be more than zero, found {token.text}")
-        if seconds > 1e9:
-            raise _error(self.argument, self.text, token.column, end,
-                         f"{what} of {seconds:g} s is more than 30 years")
         return seconds
 
 
