@@ -352,3 +352,23 @@ def test_bad_map_and_layout_arguments_are_one_line(tmp_path: Path, args: list[st
     done = _rolecast(*args, cache=tmp_path / "cache")
     assert done.returncode in (1, 2), done.stderr
     assert said in done.stderr and "internal error" not in done.stderr, done.stderr
+
+
+def test_a_partly_built_map_says_so_where_it_has_no_answer(tmp_path: Path) -> None:
+    """Inside the grid, next to a voxel the build has not reached, D is computed exactly and the
+    plan says the map is a partial build, not that the pose is outside it (review)."""
+    import zarr
+
+    _tiny_map(tmp_path / "panda.zarr", tmp_path / "cache")
+    group = zarr.open_group(str(tmp_path / "panda.zarr"), mode="r+")
+    r = group["R"]
+    r[...] = np.full(r.shape, -1, dtype="int16")  # as a build killed before its first chunk
+    spec = _spec_naming(tmp_path, "panda.zarr")
+    plan = tmp_path / "x.plan.json"
+    done = _rolecast("compile", str(spec), "-o", str(plan), cache=tmp_path / "cache")
+    assert done.returncode == 0, done.stderr
+    sources = {(s["agent"], s["pose"]): s for s in json.loads(plan.read_text())["reach_sources"]}
+    bench = sources[("cobot", "bench")]
+    assert bench["source"] == "exact"
+    assert bench["note"].startswith("not built in the map"), bench["note"]
+    assert sources[("cobot", "storage_sp")]["note"].startswith("outside the map")

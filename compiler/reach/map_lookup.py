@@ -59,6 +59,12 @@ def answer(problem: ReachProblem, tcps: tuple[str, ...], maps: Sequence[ReachMap
                                          note=f"{method} at {_point(centre)} in the agent's "
                                          f"frame, {reach_map.grid.resolution * 100:g} cm grid"))
     names = ", ".join(m.path for m in candidates)
+    if any(m.grid.cell(centre) is not None for m in candidates):
+        # Inside a grid, but next to a voxel its build has not reached (killed, or a region
+        # that stopped short): say so, the remedy is to resume the build, not a larger region.
+        return ReachSource(note=f"not built in the map ({names}) around {_point(centre)} in "
+                           "the agent's frame: a partial build (run the same `rolecast map` "
+                           "again to finish it)")
     return ReachSource(note=f"outside the map ({names}): {_point(centre)} in the agent's frame")
 
 
