@@ -228,6 +228,6 @@ def _count(grid: Grid, index: ChunkIndex) -> int:
 def serial_chunks(model: ModelRef, identity: MapIdentity,
                   grid: Grid) -> Iterator[tuple[ChunkIndex, np.ndarray]]:
     """Every chunk computed here, one after another: the reference a distributed build is
-    measured and tested against (bench/bench_map.py, tests/test_maps.py)."""
+    measured and tested against (bench/bench_maps.py, tests/test_maps.py)."""
     for index in grid.chunks():
         yield index, compute_chunk(ChunkTask(model, identity, grid.centres(index)))

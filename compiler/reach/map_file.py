@@ -49,7 +49,7 @@ class MapError(Exception):
 
 @dataclass(frozen=True)
 class ReachMap:
-    """A map read into memory: small (a Panda's reach at 5 cm is 85,000 voxels, 170 kB)."""
+    """A map read into memory: small (a Panda's reach at 5 cm is 101,614 voxels)."""
 
     path: str
     identity: MapIdentity

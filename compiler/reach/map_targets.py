@@ -5,7 +5,7 @@ An agent type's default region is its reach bound: every TCP chain's first joint
 chain's length and the sphere's radius, a box that holds every point the model can reach. A
 spec's default is what its compile reads: around every pose its tasks use, mapped into each
 agent's frame, the chunks that hold the eight voxel centres a trilinear lookup reads (so the
-Panda of the paper's example needs a few hundred voxels, not 85,000).
+Panda of the paper's example needs a few hundred voxels, not 101,614).
 """
 
 from __future__ import annotations
