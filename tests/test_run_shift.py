@@ -14,7 +14,6 @@ import numpy as np
 import pytest
 from exec_fixtures import as_plan, frame_plan
 
-from compiler.bodies import fatigue
 from compiler.execution.events import WorkerSim
 from compiler.execution.runlog import open_run
 from compiler.execution.session import Session
@@ -63,9 +62,12 @@ def test_a_session_starts_from_a_given_fatigue_state() -> None:
     assert session.fatigue("operator", 0.0) == pytest.approx(0.6)
     # idle at first, the operator recovers by eq. (4) with no load
     first = min(s for t, (a, s, _) in session.allocation.tasks.items() if a == "operator")
-    expected = fatigue.rest(tired, first, params.capacity, params.recovery)
-    assert session.fatigue("operator", first) == pytest.approx(
-        fatigue.arm_fatigue(expected, team["operator"].arms))
+    # eq. (4) unloaded, written out: dV/dt = -r V / C per joint, so V = V0 exp(-r t / C);
+    # eq. (6): the larger mean over the arms.
+    decayed = tired * np.exp(-params.recovery * first / np.asarray(params.capacity))
+    expected = max(float(np.mean(decayed[list(arm)])) for arm in team["operator"].arms if arm)
+    assert session.fatigue("operator", first) == pytest.approx(expected, rel=1e-9)
+    assert expected < 0.6
     with pytest.raises(ValueError, match="initial fatigue state"):
         Session(PLAN, initial_fatigue={"operator": np.zeros(2)})
 
