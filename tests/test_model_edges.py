@@ -149,3 +149,19 @@ def test_a_plan_with_a_urdf_of_ones_own_works_from_any_folder(tmp_path: Path) ->
         assert checked.returncode == 0 and "physics NOT" not in checked.stdout, checked.stderr
     ran = _rolecast("run", "cell.plan.json", "--headless", "--log", "cell.log", cwd=out)
     assert ran.returncode == 0, ran.stderr
+
+
+def test_a_cache_that_cannot_be_written_is_said_once(tmp_path: Path) -> None:
+    """The run still works (nothing is lost but time), and the user hears why every compile is
+    slow (review: it was skipped without a word)."""
+    blocker = tmp_path / "not-a-folder"
+    blocker.write_text("", encoding="utf-8")
+    done = subprocess.run(
+        [sys.executable, "-m", "compiler.cli", "compile",
+         str(ROOT / "examples" / "aluminium_frame.asm"), "-o", str(tmp_path / "x.plan.json")],
+        cwd=tmp_path, capture_output=True, text=True, timeout=300, check=False,
+        env={"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin", "ROLECAST_CACHE_DIR": str(blocker)})
+    assert done.returncode == 0, done.stderr
+    said = [line for line in done.stderr.splitlines() if line.startswith("rolecast: warning:")]
+    assert len(said) == 1, done.stderr
+    assert "reachability cache" in said[0] and "cannot be written" in said[0]

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import sys
 import traceback
+import warnings
 from collections.abc import Sequence
 
 from compiler.base.atomic import WriteError
@@ -33,7 +34,21 @@ def _print_spec_error(error: SpecError) -> None:
     print(render_all(error, sources), file=sys.stderr)
 
 
+def _show_warning(message: Warning | str, category: type[Warning], filename: str, lineno: int,
+                  file: object = None, line: str | None = None) -> None:
+    """rolecast's own warnings (a cache that cannot be written) as one line; others as Python
+    shows them."""
+    if getattr(category, "__module__", "").startswith("compiler."):
+        print(f"rolecast: warning: {message}", file=sys.stderr)
+    else:
+        _python_warning(message, category, filename, lineno, file, line)  # type: ignore[arg-type]
+
+
+_python_warning = warnings.showwarning
+
+
 def main(argv: Sequence[str] | None = None) -> int:
+    warnings.showwarning = _show_warning
     parser = build_parser()
     try:
         args = parser.parse_args(argv)

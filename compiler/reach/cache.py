@@ -15,12 +15,13 @@ from __future__ import annotations
 import contextlib
 import json
 import os
+import warnings
 from pathlib import Path
 from typing import Any
 
 import platformdirs
 
-from compiler.base.atomic import write_text_atomic
+from compiler.base.atomic import WriteError, write_text_atomic
 from compiler.base.safe_read import CACHE_LIMIT, JSONError, ReadError, load_json, read_bytes
 
 ENV_DIR = "ROLECAST_CACHE_DIR"
@@ -28,6 +29,11 @@ ENV_DIR = "ROLECAST_CACHE_DIR"
 
 FORMAT = 1
 """Version of the entry layout below; a different one is a miss."""
+
+
+class CacheWarning(UserWarning):
+    """The cache cannot be written: nothing is lost but time (every run computes afresh), so a
+    warning, once per cache, never an error (the `rolecast` command prints it in one line)."""
 
 
 def default_directory() -> Path:
@@ -44,6 +50,7 @@ class ReachCache:
     def __init__(self, directory: str | Path | None = None) -> None:
         root = Path(directory) if directory is not None else default_directory()
         self.directory = root / "reach"
+        self._warned = False
 
     def path(self, key: str) -> Path:
         return self.directory / f"{key}.json"
@@ -69,7 +76,15 @@ class ReachCache:
             self.directory.mkdir(mode=0o700, parents=True, exist_ok=True)
             write_text_atomic(self.path(key), text)
             return True
-        except OSError:  # WriteError, or a directory that cannot be made
+        except OSError as error:  # WriteError, or a directory that cannot be made
+            if not self._warned:
+                self._warned = True
+                reason = (error.strerror or str(error)).lower() if not isinstance(
+                    error, WriteError) else error.reason
+                warnings.warn(CacheWarning(
+                    f"the reachability cache {self.directory} cannot be written ({reason}): "
+                    f"every run computes afresh; set {ENV_DIR} to a folder you can write"),
+                    stacklevel=2)
             return False
 
     def clear(self) -> int:
