@@ -87,3 +87,23 @@ def test_a_plan_keeps_its_run_log_identity(golden: Path, tmp_path: Path) -> None
     plan_file.write_text(json.dumps(raw, indent=2), encoding="utf-8")
     text = json.dumps(raw, sort_keys=True, separators=(",", ":"), ensure_ascii=False)
     assert plan_hash(read_plan(plan_file)) == hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+def test_no_module_or_class_does_too_many_jobs() -> None:
+    """Issue 13's bound, kept by machine: no module over 500 lines, no class over 300 (the aim
+    is 250; Session and RolecastApp are past it and are the next to split)."""
+    import ast
+
+    long_modules, long_classes = [], []
+    for file in sorted([*(ROOT / "compiler").rglob("*.py"), *(ROOT / "tui").rglob("*.py")]):
+        if file.name == "_parse_tables.py":  # generated from the grammar
+            continue
+        text = file.read_text(encoding="utf-8")
+        if text.count("\n") > 500:
+            long_modules.append(f"{file.relative_to(ROOT)}: {text.count(chr(10))} lines")
+        for node in ast.walk(ast.parse(text)):
+            if isinstance(node, ast.ClassDef) and node.end_lineno is not None:
+                size = node.end_lineno - node.lineno + 1
+                if size > 300:
+                    long_classes.append(f"{file.relative_to(ROOT)}: {node.name} {size} lines")
+    assert not long_modules and not long_classes, long_modules + long_classes
