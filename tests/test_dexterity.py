@@ -196,7 +196,11 @@ def test_an_unwritable_cache_is_not_fatal(tmp_path: Path) -> None:
     blocker = tmp_path / "file"
     blocker.write_text("not a directory")
     cache = ReachCache(blocker)
-    result = reachability([cobot("front", (0.5, 0.0, 0.3), samples=4)], workers=1, cache=cache)
+    from compiler.reach.cache import CacheWarning
+
+    with pytest.warns(CacheWarning, match="cannot be written"):
+        result = reachability([cobot("front", (0.5, 0.0, 0.3), samples=4)], workers=1,
+                              cache=cache)
     assert result[("cobot", "front")].N == 4
 
 
