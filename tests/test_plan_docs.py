@@ -1,20 +1,27 @@
-"""docs/plan.md is the plan file's reference: every key of the model's JSON Schema is there."""
+"""docs/plan.md and docs/shift.md are the references of the files other tools read: every key of
+each model's JSON Schema is in its document, and no document names an object the model lacks."""
 
 from __future__ import annotations
 
 import re
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
+
+import pytest
 
 from compiler.plan.read import plan_json_schema
+from compiler.shift.model import shift_json_schema
 
 ROOT = Path(__file__).resolve().parents[1]
-DOC = (ROOT / "docs" / "plan.md").read_text(encoding="utf-8")
+FILES: list[tuple[str, str, Callable[[], dict[str, Any]]]] = [
+    ("plan.md", "Plan", plan_json_schema), ("shift.md", "Shift", shift_json_schema)]
 
 
-def _sections() -> dict[str, str]:
+def _sections(doc: str) -> dict[str, str]:
     """The text under each heading that names a schema object `(Name)`, to the next heading."""
-    parts = re.split(r"^#{2,3} .*$", DOC, flags=re.M)
-    headings = re.findall(r"^#{2,3} (.*)$", DOC, flags=re.M)
+    parts = re.split(r"^#{2,3} .*$", doc, flags=re.M)
+    headings = re.findall(r"^#{2,3} (.*)$", doc, flags=re.M)
     found: dict[str, str] = {}
     for heading, body in zip(headings, parts[1:], strict=True):
         named = re.search(r"\((\w+)\)\s*$", heading)
@@ -23,10 +30,12 @@ def _sections() -> dict[str, str]:
     return found
 
 
-def test_every_key_of_the_plan_model_is_in_docs_plan_md() -> None:
-    schema = plan_json_schema()
-    objects = {"Plan": schema, **schema["$defs"]}
-    sections = _sections()
+@pytest.mark.parametrize(("doc", "root", "schema_of"), FILES, ids=[f[0] for f in FILES])
+def test_every_key_of_the_model_is_in_its_doc(doc: str, root: str,
+                                              schema_of: Callable[[], dict[str, Any]]) -> None:
+    schema = schema_of()
+    objects = {root: schema, **schema["$defs"]}
+    sections = _sections((ROOT / "docs" / doc).read_text(encoding="utf-8"))
     missing = []
     for name, definition in objects.items():
         body = sections.get(name)
@@ -35,9 +44,5 @@ def test_every_key_of_the_plan_model_is_in_docs_plan_md() -> None:
             continue
         missing.extend(f"{name}.{key}" for key in definition.get("properties", {})
                        if f"`{key}`" not in body)
-    assert not missing, "docs/plan.md lacks: " + ", ".join(missing)
-
-
-def test_the_docs_name_no_object_the_model_lacks() -> None:
-    names = {"Plan", *plan_json_schema()["$defs"]}
-    assert set(_sections()) <= names
+    assert not missing, f"docs/{doc} lacks: " + ", ".join(missing)
+    assert set(sections) <= set(objects), f"docs/{doc} names an object the model lacks"
