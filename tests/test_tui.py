@@ -440,3 +440,26 @@ def test_run_command_will_not_resume_a_changed_spec(tmp_path: Path,
     (tmp_path / "aluminium_frame.plan.log").write_text("x\n")
     assert run_command(str(spec), resume=True) == 1
     assert "changed since" in capsys.readouterr().err
+
+
+@pytest.mark.skipif(not Path("/dev/full").exists(), reason="needs /dev/full (a disk that is full)")
+async def test_a_run_log_that_refuses_a_write_ends_the_run_with_the_reason(
+        tmp_path: Path, capfd: pytest.CaptureFixture[str]) -> None:
+    """A full disk mid-run: the dashboard stops with `rolecast: error: cannot write ...` (exit 1)
+    and what was logged before stays whole, not a traceback out of a key handler (review)."""
+    app = app_for(tmp_path)
+    assert app.start is not None
+    async with app.run_test(size=SIZE) as pilot:
+        await live(pilot, app)
+        await pilot.press("n")
+        await pilot.pause()
+        logged = (tmp_path / "frame.plan.log").read_bytes()
+        app.start.log._file.close()
+        app.start.log._file = open("/dev/full", "ab")  # noqa: SIM115 - the disk fills here
+        await pilot.press("n")
+        await pilot.pause()
+    assert app.return_code == 1
+    assert (tmp_path / "frame.plan.log").read_bytes() == logged
+    captured = capfd.readouterr()  # Textual prints the exit message on the terminal
+    said = " ".join((captured.out + captured.err).split())
+    assert "rolecast: error: cannot write" in said and "no space left on device" in said, said

@@ -20,6 +20,8 @@ from textual.containers import Horizontal, Vertical, VerticalScroll
 from textual.screen import Screen
 from textual.widgets import Footer, TabbedContent, TabPane
 
+from compiler.base.atomic import WriteError
+from compiler.base.defaults import ExitCode
 from compiler.execution.events import ActionError, Event
 from compiler.execution.replanning import SolverReplan
 from compiler.execution.runlog import RunStart
@@ -228,8 +230,19 @@ class RolecastApp(App[None]):
         if session.replan_pending is not None:
             self._mutate(lambda: session.advance_to(session.now), "replanning")
             return
-        events = session.advance_to(session.now + elapsed * self.speed, until_replan=True)
+        try:
+            events = session.advance_to(session.now + elapsed * self.speed, until_replan=True)
+        except WriteError as error:
+            self.log_refused(error)
+            return
         self.refresh_dashboard(events)
+
+    def log_refused(self, error: WriteError) -> None:
+        """The run log refused a write (a full disk): the run stops with the reason, as
+        `--headless` does, not a traceback; what was logged before resumes with --resume."""
+        self.busy = None
+        self._live = False  # no `stop` event: the log takes no more
+        self.exit(return_code=ExitCode.INVALID, message=f"rolecast: error: {error}")
 
     def _dashboard(self) -> RunScreen | None:
         """The dashboard, once drawn and until teardown (also under a modal screen)."""
@@ -273,6 +286,9 @@ class RolecastApp(App[None]):
             action()
         except ActionError as problem:
             error = str(problem)
+        except WriteError as refused:
+            self.call_from_thread(self.log_refused, refused)
+            return
         self.call_from_thread(self._mutated, before, error)
 
     def _mutated(self, before: int, error: str | None) -> None:
@@ -324,6 +340,9 @@ class RolecastApp(App[None]):
             session.acknowledge(keys.ack_target(session, self.selected))
         except ActionError as problem:
             self.notify(str(problem), severity="warning", timeout=3)
+        except WriteError as error:
+            self.log_refused(error)
+            return
         self.refresh_dashboard(session.events[before:])
 
     def action_reject(self) -> None:
@@ -347,7 +366,11 @@ class RolecastApp(App[None]):
         if session.replan_pending is not None:
             self._mutate(session.step, "replanning")
             return
-        event = session.step()
+        try:
+            event = session.step()
+        except WriteError as error:
+            self.log_refused(error)
+            return
         self.refresh_dashboard([event] if event else [])
         if event is None and not session.finished:
             self.notify("nothing happens until a person acts (a: acknowledge)", timeout=3)
