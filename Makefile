@@ -3,18 +3,37 @@ PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-stamp
+# Every distribution the environment holds, at the release CI tested (`make lock` writes it).
+LOCK := requirements.lock
 EXAMPLE := examples/aluminium_frame.asm
 PLAN := examples/aluminium_frame.plan.json
 
-.PHONY: demo test lint typecheck imports tmux chromium setup clean
+.PHONY: demo test lint typecheck imports tmux chromium apt setup lock clean
 
-$(STAMP): pyproject.toml
+$(STAMP): pyproject.toml $(LOCK)
+	@$(PYTHON) -c 'import sys; sys.exit(sys.version_info < (3, 11))' 2>/dev/null || { \
+	  echo "rolecast needs Python 3.11 or newer; '$(PYTHON)' is not: make PYTHON=python3.11 $(MAKECMDGOALS)"; \
+	  exit 1; }
 	$(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[test]'
+	$(BIN)/python -m pip install --quiet --constraint $(LOCK) pip
+	$(BIN)/python -m pip install --quiet --constraint $(LOCK) --build-constraint $(LOCK) -e '.[test]'
 	touch $(STAMP)
 
 setup: $(STAMP)
+
+# A new lock from pyproject.toml's ranges, in an environment of its own: then `make test`, read
+# what moved (git diff requirements.lock), and commit both.
+lock:
+	rm -rf .lock-venv
+	$(PYTHON) -m venv .lock-venv
+	.lock-venv/bin/python -m pip install --quiet --upgrade pip
+	.lock-venv/bin/python -m pip install --quiet hatchling -e '.[test]'
+	{ echo "# Written by 'make lock' from pyproject.toml; 'make setup' installs exactly these."; \
+	  echo "# Python $$(.lock-venv/bin/python -c 'import platform; print(platform.python_version())') on $$(uname -m)."; \
+	  .lock-venv/bin/python -m pip freeze --all --exclude-editable | grep -v '^setuptools=='; \
+	} > $(LOCK).new
+	mv $(LOCK).new $(LOCK)
+	rm -rf .lock-venv
 
 demo: $(STAMP)
 	$(BIN)/rolecast check $(EXAMPLE)
@@ -24,7 +43,9 @@ demo: $(STAMP)
 	@# The demo starts a new run each time: the log of the previous demo run goes first
 	@# (`rolecast run` never overwrites a log by itself; --resume continues one).
 	rm -f $(PLAN:.json=.log)
-	$(BIN)/rolecast run $(PLAN)
+	@if [ -t 0 ] && [ -t 1 ]; then $(BIN)/rolecast run $(PLAN); else \
+	  echo "no terminal for the dashboard: running the plan headless (rolecast run --headless)"; \
+	  $(BIN)/rolecast run --headless $(PLAN); fi
 
 lint: $(STAMP)
 	$(BIN)/ruff check .
@@ -37,21 +58,27 @@ typecheck: $(STAMP)
 imports: $(STAMP)
 	$(BIN)/lint-imports
 
+# The dashboard's and the browsers' end-to-end tests need tmux and chromium from the OS's
+# packages; installing them takes root (apt-get). Without them those tests are skipped, saying so.
 tmux:
-	@command -v tmux >/dev/null 2>&1 || { \
-	  echo "installing tmux for the dashboard's end-to-end test"; \
-	  (apt-get update -qq && apt-get install -y -qq tmux) >/dev/null 2>&1 || \
-	  echo "could not install tmux: the dashboard's end-to-end test will be skipped"; }
+	@command -v tmux >/dev/null 2>&1 || $(MAKE) --no-print-directory apt PACKAGE=tmux \
+	  WHY="the dashboard's end-to-end test"
 
 chromium:
-	@command -v chromium >/dev/null 2>&1 || { \
-	  echo "installing chromium for the report's and the view's browser tests"; \
-	  (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium) \
-	    >/dev/null 2>&1 || \
-	  echo "could not install chromium: the browser tests of the report and the view will be skipped"; }
+	@command -v chromium >/dev/null 2>&1 || $(MAKE) --no-print-directory apt PACKAGE=chromium \
+	  WHY="the report's and the view's browser tests"
+
+apt:
+	@if [ "$$(id -u)" != 0 ]; then \
+	  echo "$(PACKAGE) is not installed and installing it needs root (apt-get install $(PACKAGE)): $(WHY) will be skipped"; \
+	else \
+	  echo "installing $(PACKAGE) (apt-get, as root) for $(WHY)"; \
+	  (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $(PACKAGE)) \
+	    >/dev/null 2>&1 || echo "could not install $(PACKAGE): $(WHY) will be skipped"; \
+	fi
 
 test: lint typecheck imports tmux chromium
 	$(BIN)/pytest
 
 clean:
-	rm -rf $(VENV) .mypy_cache .ruff_cache .pytest_cache .import_linter_cache
+	rm -rf $(VENV) .lock-venv .mypy_cache .ruff_cache .pytest_cache .import_linter_cache

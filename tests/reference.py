@@ -311,7 +311,8 @@ class Fatigue:
         for stretches in torques:
             for dt, tau_by in stretches:
                 tau = np.abs(np.array([tau_by.get(n, 0.0) for n in self.names]))
-                loaded = (tau > 0) & (tau >= self.threshold)
+                # A torque under 1e-9 Nm is rounding, not load (docs/language.md, Effort).
+                loaded = (tau > 1e-9) & (tau >= self.threshold)
                 v = np.where(loaded, 1 - (1 - v) * np.exp(-tau * dt / self.capacity),
                              v * np.exp(-self.recovery * dt / self.capacity))
                 duration += dt

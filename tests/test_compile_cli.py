@@ -26,13 +26,14 @@ def _rolecast(*args: str, cache: Path, cwd: Path = ROOT) -> subprocess.Completed
 
 
 def _stable(value: Any) -> Any:
-    """The plan without run-time measurements, floats rounded to what is meaningful (1e-6)."""
+    """The plan without run-time measurements, floats rounded to what is meaningful (1e-6), and
+    no -0.0."""
     if isinstance(value, dict):
         return {k: _stable(v) for k, v in value.items() if k not in VOLATILE}
     if isinstance(value, list):
         return [_stable(v) for v in value]
     if isinstance(value, float):
-        return round(value, 6)
+        return round(value, 6) + 0.0  # + 0.0: the sign of a rounding residue is the BLAS's
     return value
 
 

@@ -22,7 +22,7 @@ from compiler.bodies.fatigue import (
 
 def _integrate(v0: float, tau: float, dt: float, c: float, r: float, th: float) -> float:
     """Explicit RK4 on eq. (4) with 20,000 steps: the reference the closed form must match."""
-    loaded = abs(tau) >= th and abs(tau) > 0
+    loaded = abs(tau) >= th and abs(tau) > 1e-9  # under 1e-9 Nm: rounding, not load
 
     def f(v: float) -> float:
         return (1 - v) * abs(tau) / c if loaded else -v * r / c
@@ -87,3 +87,14 @@ def test_torque_below_threshold_recovers() -> None:
 def test_effort_term_is_infinite_at_full_fatigue() -> None:
     assert effort_term(1.0) == math.inf
     assert effort_term(0.5) == pytest.approx(math.log(2.0))
+
+
+@pytest.mark.parametrize("noise", [2.8e-16, -2.8e-16, 1e-12])
+def test_a_torque_that_is_zero_but_for_rounding_recovers(noise: float) -> None:
+    """Issue 22: motor_mount's plug_mt has a wrist joint at tau = -2.8e-16 Nm (J^T f of a force
+    the joint's axis cannot turn). It recovers as an unloaded joint does, on every machine: with
+    `|tau| > 0` it fatigued at a zero rate and kept its V (0.3694 for the task, where a BLAS that
+    gave exactly 0 made it 0.3673)."""
+    v = integrate(np.array([0.4]), np.array([noise]), 8.0, np.array([50.0]), 1.0,
+                  np.array([0.0]))[0]
+    assert v == pytest.approx(0.4 * math.exp(-8.0 / 50.0))

@@ -78,7 +78,7 @@ def _rk4(v: np.ndarray, tau: np.ndarray, dt: float, capacity: np.ndarray, r: flo
          threshold: np.ndarray) -> np.ndarray:
     """Eq. (4) over dt at constant torque, by fourth-order Runge-Kutta in steps of RK4_STEP."""
     load = np.abs(tau)
-    loaded = (load >= threshold) & (load > 0.0)
+    loaded = (load >= threshold) & (load > 1e-9)  # under 1e-9 Nm: rounding, not load
 
     def rate(x: np.ndarray) -> np.ndarray:
         return np.where(loaded, (1.0 - x) * load / capacity, -x * r / capacity)

@@ -62,6 +62,12 @@ Ergonomics 36(7), 1993): the recommended weight limit under ideal lifting condit
 the most any person is given by default (`payload` sets another)."""
 GRAVITY = 9.81
 """m/s^2, standard gravity rounded as in most ergonomics tables."""
+UNLOADED_BELOW = 1e-9
+"""Nm: a joint torque smaller than this is no load in eqs. (4)-(5). tau = J^T f of a joint whose
+axis the force cannot turn is zero in exact arithmetic and +-1e-16 Nm in floating point, by the
+BLAS at hand; with `|tau| > 0` as the test such a joint fatigued at a zero rate (and so never
+recovered) on one machine and recovered on another (motor_mount's plug_mt: V 0.3694 or 0.3673).
+1e-9 Nm is seven orders of magnitude below any torque a task puts on a joint."""
 
 # -- the solver -----------------------------------------------------------------------------------
 

@@ -9,9 +9,11 @@ Over a segment of length dt with constant torque both branches integrate exactly
 V = 1 - (1 - V0) exp(-|tau| dt / C) and V = V0 exp(-r dt / C). Units: tau in Nm, C in Nm s, so
 |tau| dt / C is dimensionless, and r in Nm, so C / r is the recovery time constant in s.
 
-A joint counts as loaded when |tau| >= tau_th and |tau| > 0. The second condition is ours: with
-the default threshold of 0 Nm the paper's `tau >= tau_th` would call an unloaded joint "loaded"
-with zero rate, and it would never recover while an agent waits between tasks.
+A joint counts as loaded when |tau| >= tau_th and |tau| > UNLOADED_BELOW (1e-9 Nm). The second
+condition is ours: with the default threshold of 0 Nm the paper's `tau >= tau_th` would call an
+unloaded joint "loaded" with zero rate, and it would never recover while an agent waits between
+tasks; the floor above zero keeps a torque that is zero but for rounding (1e-16 Nm) from deciding
+it differently on another machine (compiler.base.defaults.UNLOADED_BELOW).
 """
 
 from __future__ import annotations
@@ -20,6 +22,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+
+from compiler.base.defaults import UNLOADED_BELOW
 
 
 @dataclass(frozen=True)
@@ -68,7 +72,7 @@ def integrate(
 ) -> np.ndarray:
     """V of every joint after `dt` seconds at constant torque `tau`, from V0 (eq. 5)."""
     load = np.abs(tau)
-    loaded = (load >= threshold) & (load > 0.0)
+    loaded = (load >= threshold) & (load > UNLOADED_BELOW)
     fatigued = 1.0 - (1.0 - v0) * np.exp(-load * dt / capacity)
     recovered = v0 * np.exp(-recovery * dt / capacity)
     return np.where(loaded, fatigued, recovered)

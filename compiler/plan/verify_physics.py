@@ -29,6 +29,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
+from compiler.base.defaults import UNLOADED_BELOW
 from compiler.base.resources import plan_urdf
 from compiler.bodies.urdf import ModelError
 from compiler.cost.table import AgentTaskCost, StepCost
@@ -347,7 +348,7 @@ def _eq5(v: np.ndarray, tau: np.ndarray, dt: float, capacity: np.ndarray, recove
          threshold: np.ndarray) -> np.ndarray:
     """Eq. (5) over dt at constant torque: fatigue where the joint is loaded, else recovery."""
     load = np.abs(tau)
-    loaded = (load > 0.0) & (load >= threshold)
+    loaded = (load > UNLOADED_BELOW) & (load >= threshold)
     return np.where(loaded, 1.0 - (1.0 - v) * np.exp(-load * dt / capacity),
                     v * np.exp(-recovery * dt / capacity))
 
