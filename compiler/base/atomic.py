@@ -3,6 +3,12 @@
 A write that cannot happen (a folder that is not there or not writable, a directory where the
 file should be) is the user's to fix, so it raises `WriteError`, which says which file and why in
 one line; the CLI prints it as `rolecast: error: cannot write P: <reason>` and exits 1.
+
+Only a regular file (or a name not taken yet) is replaced by a rename. A character device or a
+FIFO (`-o /dev/null`, `-o /dev/stdout`, a named pipe a script reads) is written in place, as
+every Unix tool writes it: renaming over it replaced the machine's null device with a plain file
+when run as root. A symbolic link is followed, so the file it names is replaced and the link
+stays. Anything else (a block device, a socket) is refused.
 """
 
 from __future__ import annotations
@@ -31,12 +37,35 @@ def _reason(error: OSError) -> str:
     return error.strerror.lower() if error.strerror else str(error)
 
 
+def _kind(target: Path) -> str:
+    """'new', 'file' (a regular file: replaced by a rename), 'stream' (a character device or a
+    FIFO: written in place) or 'dir'; anything else is a WriteError."""
+    try:
+        mode = os.stat(target).st_mode  # through symbolic links: what the name stands for
+    except FileNotFoundError:
+        return "new"
+    except OSError as error:
+        raise WriteError(target, _reason(error)) from None
+    if stat.S_ISREG(mode):
+        return "file"
+    if stat.S_ISCHR(mode) or stat.S_ISFIFO(mode):
+        return "stream"
+    if stat.S_ISDIR(mode):
+        return "dir"
+    what = "a block device" if stat.S_ISBLK(mode) else "a socket" if stat.S_ISSOCK(mode) else (
+        "not a regular file")
+    raise WriteError(target, f"it is {what}, not a file")
+
+
 def check_writable(path: str | os.PathLike[str]) -> None:
     """Raise WriteError when `path` cannot be a file we create or replace (checked up front, so
     that a long compile does not end in an error it could have given at once)."""
     target = Path(path)
-    if target.is_dir():
+    kind = _kind(target)
+    if kind == "dir":
         raise WriteError(path, "it is a directory")
+    if kind == "stream":
+        return
     parent = target.parent
     if not parent.exists():
         raise WriteError(path, f"no such directory: {parent}")
@@ -86,11 +115,33 @@ def _locked_temporary(target: Path) -> tuple[int, str]:
         os.close(fd)
 
 
+def _write_stream(target: Path, data: bytes) -> None:
+    """A character device or a FIFO: written in place, never created or renamed over."""
+    try:
+        fd = os.open(target, os.O_WRONLY | os.O_NOCTTY)
+    except OSError as error:
+        raise WriteError(target, _reason(error)) from None
+    try:
+        view = memoryview(data)
+        while view:
+            view = view[os.write(fd, view):]
+    except OSError as error:
+        raise WriteError(target, _reason(error)) from None
+    finally:
+        os.close(fd)
+
+
 def write_bytes_atomic(path: str | os.PathLike[str], data: bytes) -> None:
     """Write to a temporary file beside `path`, fsync it, then rename it over `path`; the
-    temporary files a killed earlier write of `path` left behind are removed first."""
+    temporary files a killed earlier write of `path` left behind are removed first. A device or
+    a FIFO is written in place (see the module's docstring)."""
     target = Path(path)
     check_writable(target)
+    if _kind(target) == "stream":
+        _write_stream(target, data)
+        return
+    if target.is_symlink():
+        target = target.resolve()  # the link stays; the file it names is replaced
     _remove_strays(target)
     try:
         fd, tmp = _locked_temporary(target)
