@@ -21,11 +21,14 @@ RIGHT = [f"right_{j}" for j in ("shoulder_x", "shoulder_y", "shoulder_z", "elbow
 
 
 def _agent(name: str, kind: str, capacity: float, skills: list[str]) -> dict[str, Any]:
+    joints, arm = (PANDA, "panda_hand_tcp") if kind == "robot" else (RIGHT, "right_hand")
     return {
         "name": name, "kind": kind, "type": "panda" if kind == "robot" else "worker",
         "urdf": "robots/panda.urdf" if kind == "robot" else None, "capacity": [capacity],
         "recovery": 1.0, "threshold": [0.0], "threshold_unit": "Nm",
         "weights": {"complexity": 1.0, "dexterity": 1.0, "effort": 1.0}, "skills": skills,
+        "fatigue_joints": [{"name": j, "capacity": capacity, "threshold": 0.0, "arms": [arm]}
+                           for j in joints],
     }
 
 

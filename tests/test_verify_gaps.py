@@ -89,5 +89,12 @@ def test_deleted_models_are_said_by_verify_not_passed_as_checked(
 
     run = _rolecast("run", str(tampered), "--headless", "--log", str(tmp_path / "run.log"),
                     "--seed", "1")
+    if delete == "fatigue_joints":
+        # the run's fatigue is the plan's model (issue 20): without it there is none to run
+        assert run.returncode == 1, run.stderr
+        assert "agent operator: the plan's steps load its joints but it has no fatigue_joints" in (
+            run.stderr)
+        assert not (tmp_path / "run.log").exists()
+        return
     assert run.returncode == 0, run.stderr
     assert "costs not physically checked" in run.stdout + run.stderr

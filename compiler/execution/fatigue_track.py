@@ -1,9 +1,9 @@
 """Fatigue along a run (eqs. 4-6): each agent's V integrated over what really happens.
 
-While an agent does a task its joints carry the plan's torques step by step (a robot past its
-steps keeps holding with its last torque; a worker rests); otherwise they recover. V is committed
-at every event and recorded as a curve, so the dashboard reads the past off the curve and
-integrates only the stretch since the last event.
+While an agent does a task its joints carry the plan's torques step by step, a transport's point
+by point (a robot past its steps keeps holding with its last torque; a worker rests); otherwise
+they recover. V is committed at every event and recorded as a curve, so the dashboard reads the
+past off the curve and integrates only the stretch since the last event.
 """
 
 from __future__ import annotations
@@ -66,9 +66,13 @@ class FatigueTracker:
         pieces: list[tuple[float, np.ndarray | None]] = []
         edge = start
         last: np.ndarray | None = None
-        for step in steps:
-            vector = np.array([step.tau.get(j, 0.0) for j in joints])
-            edge += step.duration
+        # each step's constant-torque stretches, a transport's path point by point (as the cost
+        # stage integrates them), so that a run on the plan's times reaches the plan's V
+        stretches = [stretch for step in steps for stretch in (
+            [(p.duration, p.tau) for p in step.path] or [(step.duration, step.tau)])]
+        for duration, tau in stretches:
+            vector = np.array([tau.get(j, 0.0) for j in joints])
+            edge += duration
             last = vector
             if edge > t0:
                 pieces.append((min(edge, t1), vector))
@@ -106,6 +110,13 @@ class FatigueTracker:
             self.v[agent] = self._integrate(agent, self.v[agent], self.time, t,
                                             self.history[agent])
         self.time = t
+
+    def joints_at(self, agent: str, t: float) -> np.ndarray:
+        """V of every fatigue joint of the agent at t >= the last committed event (in the order
+        of the plan's `fatigue_joints`)."""
+        if t < self.time:
+            raise ValueError(f"the joints' V at {t:g} s: only from {self.time:g} s on")
+        return self._integrate(agent, self.v[agent], self.time, t, None)
 
     def at(self, agent: str, t: float) -> float:
         """The agent's V (eq. 6) at t."""

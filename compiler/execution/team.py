@@ -1,11 +1,12 @@
-"""The team as a run tracks it: each agent's fatigue joints and parameters, read off the plan.
+"""The team as a run tracks it: each agent's fatigue model, exactly as the plan carries it.
 
 A run integrates eqs. (4)-(5) along what really happens (tasks that start late, workers who
-wait), with the plan's own numbers: the joints are those the plan's steps have torques on, in the
-order they first appear, and V of eq. (6) is the larger mean over the joint sets of those steps
-(the loaded arm). Capacity and threshold are one value for all joints, one per joint, or one per
-arm joint shared by both arms; a threshold in % (a share of effort limits only the URDF knows)
-counts any load.
+wait) with the model the cost stage priced the plan with and `rolecast verify` checked: the
+plan's `fatigue_joints`, each joint with its capacity and its threshold already in Nm (a `%`
+threshold resolved against the URDF's effort limits) and the arms it belongs to. V of eq. (6) is
+the larger mean over the arms (the loaded arm). Nothing here re-derives a joint's parameters from
+the agent's raw `capacity` or `threshold`: a second derivation once counted a `5 %` threshold as
+0 Nm, so the dashboard showed V = 0.0175 where the plan said 0.0.
 """
 
 from __future__ import annotations
@@ -16,12 +17,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from compiler.bodies.fatigue import JointParameters
-from compiler.bodies.human_model import arm_role
 from compiler.cost.weights import reweighted
 from compiler.plan.model import Plan, PlanAgent
 
 Weights = dict[str, float]
 """complexity, dexterity, effort: the betas of eq. (7)."""
+
+
+class NoFatigueModel(ValueError):
+    """A plan whose steps load an agent's joints but that carries no `fatigue_joints` for it."""
 
 
 @dataclass(frozen=True)
@@ -33,39 +37,22 @@ class AgentFatigue:
     """Index sets V is averaged over (eq. 6); the agent's V is the larger mean (the loaded arm)."""
 
 
-def _per_joint(values: list[float], joints: tuple[str, ...]) -> np.ndarray:
-    """One value for all joints, one per joint, or one per arm joint shared by both arms."""
-    if not joints:
-        return np.zeros(0)
-    if len(values) == len(joints):
-        return np.asarray(values, dtype=float)
-    if len(values) > 1:
-        roles = list(dict.fromkeys(arm_role(j) for j in joints))
-        if len(values) == len(roles):
-            by_role = dict(zip(roles, values, strict=True))
-            return np.asarray([by_role[arm_role(j)] for j in joints], dtype=float)
-    return np.full(len(joints), float(values[0]) if values else 1.0)
-
-
 def agent_fatigue(plan: Plan, agent: PlanAgent) -> AgentFatigue:
-    joints: dict[str, None] = {}
-    arm_sets: dict[tuple[str, ...], None] = {}
-    for task in plan.tasks:
-        cost = task.costs.get(agent.name)
-        for step in cost.steps if cost else ():
-            if step.tau:
-                joints.update(dict.fromkeys(step.tau))
-                arm_sets[tuple(step.tau)] = None
-    names = tuple(joints)
-    index_of = {j: k for k, j in enumerate(names)}
-    arms = tuple(tuple(index_of[j] for j in arm) for arm in arm_sets)
-    arms = arms or (tuple(range(len(names))),)
-    threshold = [float(v) for v in agent.threshold or [0.0]]
-    if agent.threshold_unit == "%":
-        threshold = [0.0]  # a share of effort limits only the URDF knows: count any load
-    params = JointParameters(names, _per_joint([float(c) for c in agent.capacity], names),
-                             _per_joint(threshold, names), float(agent.recovery))
-    return AgentFatigue(params, arms)
+    """The agent's `fatigue_joints`, in the plan's order (the order of a shift's fatigue state)."""
+    joints = agent.fatigue_joints
+    if not joints and any(step.tau or any(p.tau for p in step.path)
+                          for task in plan.tasks if (cost := task.costs.get(agent.name))
+                          for step in cost.steps):
+        raise NoFatigueModel(
+            f"agent {agent.name}: the plan's steps load its joints but it has no fatigue_joints "
+            "(a plan of an older rolecast: compile its spec again)")
+    names = tuple(j.name for j in joints)
+    tcps = list(dict.fromkeys(t for j in joints for t in j.arms))
+    arms = tuple(tuple(k for k, j in enumerate(joints) if tcp in j.arms) for tcp in tcps)
+    params = JointParameters(names, np.array([j.capacity for j in joints], dtype=float),
+                             np.array([j.threshold for j in joints], dtype=float),
+                             float(agent.recovery))
+    return AgentFatigue(params, arms or (tuple(range(len(names))),))
 
 
 def team_of(plan: Plan) -> dict[str, AgentFatigue]:

@@ -24,7 +24,14 @@ from __future__ import annotations
 import math
 
 from compiler.plan.model import Plan, PlanTask
-from compiler.plan.verify_numbers import cost_terms, duplicates, graph, numbers, solver_settings
+from compiler.plan.verify_numbers import (
+    cost_terms,
+    duplicates,
+    fatigue_model,
+    graph,
+    numbers,
+    solver_settings,
+)
 from compiler.plan.violation import Violation
 
 TIME_EPS = 1e-6
@@ -47,6 +54,7 @@ def verify_plan(plan: Plan) -> list[Violation]:
         return found
     found.extend(numbers(plan))
     found.extend(cost_terms(plan))
+    found.extend(fatigue_model(plan))
     found.extend(solver_settings(plan))
     if any(v.kind == "number" for v in found):
         return found

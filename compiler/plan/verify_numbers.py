@@ -170,6 +170,40 @@ def numbers(plan: Plan) -> list[Violation]:
     return out
 
 
+def fatigue_model(plan: Plan) -> list[Violation]:
+    """Each agent's `fatigue_joints` are its `capacity` and `threshold` resolved per joint, the
+    model the costs, the run and the shift all read: a joint's capacity is one of the agent's
+    capacities, its threshold in Nm one of its thresholds (a `%` threshold needs the URDF's
+    effort limits, which `verify --spec` has). Without this a plan could say one capacity and
+    carry another (x 10,000 passed, and the run showed V 0.0001 where the plan's model gave
+    0.425)."""
+    out: list[Violation] = []
+    for member in plan.agents:
+        where = f"agent '{member.name}'"
+        for joint in member.fatigue_joints:
+            if not _among(joint.capacity, member.capacity):
+                out.append(Violation("fatigue-model", f"{where}: joint {joint.name}'s capacity "
+                                     f"{joint.capacity:g} is none of the agent's capacity "
+                                     f"{_listed(member.capacity)}"))
+            if member.threshold_unit == "Nm" and not _among(joint.threshold, member.threshold):
+                out.append(Violation("fatigue-model", f"{where}: joint {joint.name}'s threshold "
+                                     f"{joint.threshold:g} Nm is none of the agent's threshold "
+                                     f"{_listed(member.threshold)} Nm"))
+            unknown = sorted(set(joint.arms) - set(member.tcp)) if member.tcp else []
+            if unknown:
+                out.append(Violation("fatigue-model", f"{where}: joint {joint.name} belongs to "
+                                     f"the arm of {', '.join(unknown)}, not a tcp of the agent"))
+    return out
+
+
+def _among(value: float, values: list[float]) -> bool:
+    return any(math.isclose(value, v, rel_tol=1e-9, abs_tol=1e-12) for v in values)
+
+
+def _listed(values: list[float]) -> str:
+    return ", ".join(f"{v:g}" for v in values[:8]) + (" ..." if len(values) > 8 else "")
+
+
 def cost_terms(plan: Plan) -> list[Violation]:
     """A total is its weighted terms (plan.md: `complexity + dexterity + effort`); an infinite
     one (null) says why, and a finite one has every term."""

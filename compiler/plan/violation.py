@@ -8,8 +8,8 @@ from dataclasses import dataclass
 @dataclass(frozen=True)
 class Violation:
     kind: str
-    """structure, number, cost-terms, solver, goal, alternative, unneeded, unassigned,
-    unchosen-scheduled, unknown-agent, infinite-cost, duration, overlap, pinned, stage-order,
+    """structure, number, cost-terms, fatigue-model, solver, goal, alternative, unneeded,
+    unassigned, unchosen-scheduled, unknown-agent, infinite-cost, duration, overlap, pinned, stage-order,
     child-order, together-start, together-agents, hyperarc-cost, objective-cost,
     objective-makespan, makespan; and from compiler/plan/verify_physics.py physics-model,
     configuration, torque, fatigue, cost-terms"""
