@@ -9,8 +9,8 @@ from dataclasses import dataclass
 class Violation:
     kind: str
     """structure, number, cost-terms, fatigue-model, solver, goal, alternative, unneeded,
-    unassigned, unchosen-scheduled, unknown-agent, infinite-cost, duration, overlap, pinned, stage-order,
-    child-order, together-start, together-agents, hyperarc-cost, objective-cost,
+    unassigned, unchosen-scheduled, unknown-agent, infinite-cost, duration, overlap, pinned,
+    stage-order, child-order, together-start, together-agents, hyperarc-cost, objective-cost,
     objective-makespan, makespan; and from compiler/plan/verify_physics.py physics-model,
     configuration, torque, fatigue, cost-terms"""
     message: str
