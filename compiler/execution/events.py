@@ -57,8 +57,29 @@ class WorkerSim:
 
     @staticmethod
     def from_dict(data: Mapping[str, Any]) -> WorkerSim:
-        return WorkerSim(**{k: data[k] for k in ("enabled", "delay", "miss_rate", "reject_rate",
-                                                  "timeout") if k in data})
+        """A simulation read back from a log's header, within the bounds a run can end with
+        (ValueError otherwise): a worker who misses every gesture never finishes a headless run,
+        a delay of 1e300 s never comes."""
+        if not isinstance(data, Mapping):
+            raise ValueError("not an object")
+        sim = WorkerSim(**{k: data[k] for k in ("enabled", "delay", "miss_rate", "reject_rate",
+                                                 "timeout") if k in data})
+        if not isinstance(sim.enabled, bool):
+            raise ValueError(f"enabled {sim.enabled!r} is not true or false")
+        for name, (low, high) in SIM_BOUNDS.items():
+            value = getattr(sim, name)
+            if isinstance(value, bool) or not isinstance(value, int | float) or not (
+                    low <= value <= high) or (name == "timeout" and value == 0):
+                raise ValueError(f"{name} {value!r} is not from {low:g} to {high:g}")
+        return sim
+
+
+SIM_BOUNDS: dict[str, tuple[float, float]] = {
+    "delay": (0.0, 600.0), "miss_rate": (0.0, 0.9), "reject_rate": (0.0, 0.9),
+    "timeout": (0.0, 3600.0),
+}
+"""What a log's worker simulation may hold: s for the delay and the timeout (more than zero);
+chances below 1 for a missed gesture and a declined task, so that a simulated run ends."""
 
 
 class ActionError(ValueError):

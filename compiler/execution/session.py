@@ -24,7 +24,7 @@ from collections.abc import Callable, Iterable, Mapping
 
 import numpy as np
 
-from compiler.execution import actions, clockwork, transitions
+from compiler.execution import actions, audit, clockwork, transitions
 from compiler.execution.allocation import Allocation, Replan, ReplanRequest
 from compiler.execution.events import (
     ActionError,
@@ -226,11 +226,15 @@ class Session:
         return event
 
     def replay(self, events: Iterable[Event]) -> None:
-        """Apply a log's events without writing them again (the first half of --resume)."""
+        """Apply a log's events without writing them again (the first half of --resume); each
+        is first checked to be one this run can make there (compiler.execution.audit)."""
         for event in events:
             if event.get("n") != len(self.events):
                 raise ReplayError(f"event numbered {event.get('n')} where {len(self.events)} "
                                   "was expected")
+            problem = audit.logged_event_problem(self, event)
+            if problem is not None:
+                raise ReplayError(f"event {event['n']} ({event.get('type')}): {problem}")
             transitions.apply(self, event)
             self.events.append(event)
 

@@ -1,0 +1,115 @@
+"""A run log's header and events are input, checked as such before a resume (issue 25).
+
+Before: `sim.miss_rate 1.0` in the header made a resumed run never end (its log grew without
+bound); `sim.delay 1e300`, a seed changed by hand, `"t": NaN` and `"by": "root"` were accepted
+silently. Now the header's simulation is bounded and every event the run makes by itself is
+computed again and must be the logged one."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any
+
+import pytest
+from exec_fixtures import as_plan, fake_replan, frame_plan
+
+from compiler.execution.events import WorkerSim
+from compiler.execution.runlog import RunLogError, open_run
+
+ROOT = Path(__file__).resolve().parents[1]
+SIM = WorkerSim(delay=2.0, miss_rate=0.3, reject_rate=0.3, timeout=6.0)
+DATA = frame_plan(helper=True)
+PLAN = as_plan(DATA)
+REPLAN = fake_replan(PLAN)
+
+
+@pytest.fixture(scope="module")
+def killed(tmp_path_factory: pytest.TempPathFactory) -> list[dict[str, Any]]:
+    """The header and the first 12 events of a run killed there."""
+    path = tmp_path_factory.mktemp("log") / "frame.plan.log"
+    start = open_run(PLAN, plan_path="frame.plan.json", log_path=path, resume=False, sim=SIM,
+                     seed=9, replan=REPLAN)
+    for _ in range(12):
+        start.session.step()
+    start.log.close()
+    return [json.loads(line) for line in path.read_text().splitlines()]
+
+
+def _resume(tmp_path: Path, records: list[dict[str, Any]]) -> None:
+    path = tmp_path / "frame.plan.log"
+    path.write_text("".join(json.dumps(r) + "\n" for r in records))
+    start = open_run(PLAN, plan_path="frame.plan.json", log_path=path, resume=True, sim=SIM,
+                     seed=None, replan=REPLAN)
+    start.session.run_to_end(limit=10_000)
+    start.log.close()
+    assert start.session.finished
+
+
+def test_the_untouched_log_resumes_to_the_end(tmp_path: Path,
+                                              killed: list[dict[str, Any]]) -> None:
+    _resume(tmp_path, killed)
+
+
+@pytest.mark.parametrize(("field", "value", "said"), [
+    ("miss_rate", 1.0, "miss_rate 1.0 is not from 0 to 0.9"),
+    ("delay", 1e300, "delay 1e+300 is not from 0 to 600"),
+    ("timeout", 0.0, "timeout 0.0 is not from 0 to 3600"),
+    ("enabled", "yes", "enabled 'yes' is not true or false"),
+])
+def test_a_worker_simulation_no_run_could_end_with_is_refused(
+        tmp_path: Path, killed: list[dict[str, Any]], field: str, value: Any, said: str) -> None:
+    header = dict(killed[0], sim={**killed[0]["sim"], field: value})
+    with pytest.raises(RunLogError, match="worker simulation") as caught:
+        _resume(tmp_path, [header, *killed[1:]])
+    assert said in str(caught.value)
+
+
+def test_a_seed_changed_by_hand_is_refused_at_the_first_event_it_changes(
+        tmp_path: Path, killed: list[dict[str, Any]]) -> None:
+    header = dict(killed[0], seed=killed[0]["seed"] + 1)
+    with pytest.raises(RunLogError, match="another seed or worker simulation"):
+        _resume(tmp_path, [header, *killed[1:]])
+
+
+@pytest.mark.parametrize(("field", "value", "said"), [
+    ("t", float("nan"), "is not a finite number of seconds"),
+    ("t", 1e9, "the run makes"),
+    ("by", "root", "'by' is 'root', none of sim, manual"),
+])
+def test_an_event_edited_by_hand_is_refused(tmp_path: Path, killed: list[dict[str, Any]],
+                                            field: str, value: Any, said: str) -> None:
+    index = next(k for k, e in enumerate(killed) if e.get("by") == "sim")
+    edited = [dict(e) for e in killed]
+    edited[index][field] = value
+    with pytest.raises(RunLogError, match="does not fit the plan") as caught:
+        _resume(tmp_path, edited)
+    assert said in str(caught.value)
+
+
+def test_the_command_refuses_such_a_log_in_one_line(tmp_path: Path) -> None:
+    """End to end: `rolecast run --headless --resume` of a log whose worker never gestures."""
+    plan = tmp_path / "frame.plan.json"
+    plan.write_text(json.dumps(frame_plan()))
+    log = tmp_path / "frame.plan.log"
+    env = dict(os.environ, ROLECAST_CACHE_DIR=str(tmp_path / "cache"))
+
+    def run(*extra: str) -> subprocess.CompletedProcess[str]:
+        return subprocess.run([sys.executable, "-m", "compiler.cli", "run", str(plan),
+                               "--headless", "--log", str(log), *extra], cwd=ROOT, env=env,
+                              capture_output=True, text=True, timeout=120)
+
+    assert run().returncode == 0
+    lines = log.read_text().splitlines()
+    header = json.loads(lines[0])
+    header["sim"]["miss_rate"] = 1.0
+    log.write_text("\n".join([json.dumps(header), *lines[1:6]]) + "\n")
+    before = log.read_bytes()
+    done = run("--resume")
+    assert done.returncode == 1
+    (line,) = done.stderr.strip().splitlines()
+    assert line.startswith("rolecast: error: ") and "miss_rate 1.0" in line
+    assert log.read_bytes() == before
