@@ -77,3 +77,19 @@ def test_a_socket_is_refused_in_one_line(tmp_path: Path) -> None:
         assert stat.S_ISSOCK(os.lstat(where).st_mode)
     finally:
         server.close()
+
+
+@pytest.mark.skipif(os.geteuid() != 0, reason="making a device node (mknod) needs root")
+def test_a_private_write_replaces_a_link_to_a_device_and_never_the_device(tmp_path: Path) -> None:
+    """A cache entry is rolecast's own: a link there to a device is damage, and the link is what
+    goes; the device it names stays a device (resolving the link first renamed over it)."""
+    zero = tmp_path / "zero"
+    os.mknod(zero, stat.S_IFCHR | 0o666, os.makedev(1, 5))
+    entry = tmp_path / "entry.json"
+    entry.symlink_to(zero)
+    write_text_atomic(entry, "{}", private=True)
+    assert stat.S_ISCHR(os.lstat(zero).st_mode)
+    assert entry.is_file() and not entry.is_symlink() and entry.read_text() == "{}"
+    with pytest.raises(WriteError, match="it is a device"):
+        write_text_atomic(zero, "{}", private=True)
+    assert stat.S_ISCHR(os.lstat(zero).st_mode)

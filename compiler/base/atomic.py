@@ -115,6 +115,17 @@ def _locked_temporary(target: Path) -> tuple[int, str]:
         os.close(fd)
 
 
+def _never_over_a_device(target: Path) -> None:
+    """The last check before the rename: whatever the name is now (not what it links to), it is
+    not a device node, which a rename would replace with a plain file."""
+    try:
+        mode = os.lstat(target).st_mode
+    except FileNotFoundError:
+        return
+    if stat.S_ISCHR(mode) or stat.S_ISBLK(mode):
+        raise WriteError(target, "it is a device, which is never replaced by a file")
+
+
 def _write_stream(target: Path, data: bytes) -> None:
     """A character device or a FIFO: written in place, never created or renamed over."""
     try:
@@ -131,16 +142,18 @@ def _write_stream(target: Path, data: bytes) -> None:
         os.close(fd)
 
 
-def write_bytes_atomic(path: str | os.PathLike[str], data: bytes) -> None:
+def write_bytes_atomic(path: str | os.PathLike[str], data: bytes, *,
+                       private: bool = False) -> None:
     """Write to a temporary file beside `path`, fsync it, then rename it over `path`; the
     temporary files a killed earlier write of `path` left behind are removed first. A device or
-    a FIFO is written in place (see the module's docstring)."""
+    a FIFO is written in place (see the module's docstring), unless the file is `private`:
+    rolecast's own (a cache entry), where anything but a regular file is damage, replaced."""
     target = Path(path)
     check_writable(target)
-    if _kind(target) == "stream":
+    if not private and _kind(target) == "stream":
         _write_stream(target, data)
         return
-    if target.is_symlink():
+    if not private and target.is_symlink():
         target = target.resolve()  # the link stays; the file it names is replaced
     _remove_strays(target)
     try:
@@ -155,6 +168,7 @@ def write_bytes_atomic(path: str | os.PathLike[str], data: bytes) -> None:
             handle.write(data)
             handle.flush()
             os.fsync(handle.fileno())
+            _never_over_a_device(target)
             os.replace(tmp, target)  # while still locked: no other write takes it for a stray
     except BaseException as error:
         try:
@@ -182,5 +196,5 @@ def fsync_directory(directory: Path) -> None:
         os.close(dir_fd)
 
 
-def write_text_atomic(path: str | os.PathLike[str], text: str) -> None:
-    write_bytes_atomic(path, text.encode("utf-8"))
+def write_text_atomic(path: str | os.PathLike[str], text: str, *, private: bool = False) -> None:
+    write_bytes_atomic(path, text.encode("utf-8"), private=private)

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 from typing import Literal
 
 from compiler.base.models import Model
+from compiler.base.text import shown as escaped
 
 Severity = Literal["error", "warning"]
 
@@ -65,6 +66,7 @@ class SpecError(Exception):
         the renderer never reads a file again (it may have changed, or be anything by now)."""
         shown = self.diagnostics[:MAX_SHOWN]
         text = "\n".join(f"{d.span}: {d.severity}: {d.message}" for d in shown)
+        text = escaped(text)
         hidden = len(self.diagnostics) - len(shown)
         super().__init__(text + (f"\n... and {hidden:,} more" if hidden else ""))
 
@@ -183,7 +185,7 @@ def _render(diagnostic: Diagnostic, lines: _Lines) -> str:
     for span, note in diagnostic.notes:
         out.append(f"{span}: note: {note}")
         out.extend(_excerpt(span, lines))
-    return "\n".join(out)
+    return escaped("\n".join(out))  # a file name or a quoted token may hold an escape sequence
 
 
 def render(diagnostic: Diagnostic, sources: dict[str, str] | None = None) -> str:

@@ -9,7 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from compiler.base.safe_read import JSONError, load_json
+from compiler.base.safe_read import ControlCharacter, JSONError, load_json
 
 
 class FormatError(ValueError):
@@ -34,6 +34,8 @@ class VersionedJSON:
         """The document's top-level object; FormatError for anything else."""
         try:
             data = load_json(raw)
+        except ControlCharacter as error:
+            raise FormatError(str(error)) from None
         except JSONError as error:
             raise FormatError(self.not_json.format(error=error)) from None
         if not isinstance(data, dict) or data.get("format") != self.name:

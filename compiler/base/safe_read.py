@@ -19,6 +19,8 @@ import os
 import stat
 from typing import Any
 
+from compiler.base.text import control_in
+
 MiB = 1024 * 1024
 
 SPEC_LIMIT = 4 * MiB
@@ -143,14 +145,19 @@ class JSONError(ValueError):
     """Text that is not JSON, or JSON past a bound; the message says where when it can."""
 
 
+class ControlCharacter(JSONError):
+    """JSON whose text holds a control character: valid JSON, but no file rolecast reads."""
+
+
 def load_json(text: str | bytes) -> Any:
     """JSON with bounded integers and nesting; JSONError for anything Python's parser refuses.
 
     NaN and Infinity, which Python's parser accepts, come back as floats: the reader decides
-    (a plan's verifier names the task that holds one).
+    (a plan's verifier names the task that holds one). A string with a control character (an
+    escape sequence a terminal would obey) is refused (compiler.base.text).
     """
     try:
-        return json.loads(text, parse_int=_bounded_int)
+        data = json.loads(text, parse_int=_bounded_int)
     except json.JSONDecodeError as error:
         raise JSONError(f"line {error.lineno}, column {error.colno}: {error.msg}") from None
     except RecursionError:
@@ -159,4 +166,8 @@ def load_json(text: str | bytes) -> Any:
         raise JSONError(f"not UTF-8 text (byte {error.start})") from None
     except ValueError as error:
         raise JSONError(str(error)) from None
+    problem = control_in(data)
+    if problem is not None:  # text rolecast writes has none; a terminal would obey it
+        raise ControlCharacter(problem)
+    return data
 

@@ -14,6 +14,8 @@ import os
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
+from compiler.base.text import CONTROL, shown
+
 MOVABLE = ("revolute", "continuous", "prismatic")
 """URDF joint types the reachability index can move; `fixed` joints are folded into their links."""
 
@@ -73,6 +75,11 @@ def clean_urdf(text: str, source: str = "URDF") -> str:
         ) from None
     if root.tag != "robot":
         raise ModelError(f"{source} is not a URDF: its root element is <{root.tag}>, not <robot>")
+    for element in root.iter():
+        for attribute, value in element.attrib.items():
+            if CONTROL.search(value):  # a joint's name is quoted in messages: never a command
+                raise ModelError(f"{source}: the {attribute} of a <{element.tag}> holds a "
+                                 f"control character ({shown(value)!r})")
     if any(element.tag.startswith("{") or ":" in element.tag for element in root.iter()):
         raise ModelError(
             f"{source} contains xacro or other namespaced elements",

@@ -35,7 +35,7 @@ def check_spec_path(path: str) -> None:
         raise UsageError(f"no such spec file: {path}")
 
 
-def shown(path: str) -> str:
+def spec_name(path: str) -> str:
     """How a spec argument is named in messages."""
     return "<stdin>" if path == STDIN else path
 
@@ -54,7 +54,7 @@ def require_assembly(spec: Spec, path: str) -> None:
     """NotAnAssembly for a module, named as the user named the file."""
     from compiler.language.spec import require_assembly as require
 
-    require(spec, shown(path))
+    require(spec, spec_name(path))
 
 
 def load_checked(path: str, include: Sequence[str] = (), *, assembly: bool = False) -> Loaded:

@@ -20,6 +20,7 @@ from collections.abc import Sequence
 from compiler.base.atomic import WriteError
 from compiler.base.defaults import ExitCode
 from compiler.base.diagnostics import NotAnAssembly, SpecError, render_all
+from compiler.base.text import shown
 from compiler.cli.common import UsageError
 from compiler.cli.parser import build_parser
 
@@ -39,7 +40,7 @@ def _show_warning(message: Warning | str, category: type[Warning], filename: str
     """rolecast's own warnings (a cache that cannot be written) as one line; others as Python
     shows them."""
     if getattr(category, "__module__", "").startswith("compiler."):
-        print(f"rolecast: warning: {message}", file=sys.stderr)
+        print(f"rolecast: warning: {shown(str(message))}", file=sys.stderr)
     else:
         _python_warning(message, category, filename, lineno, file, line)  # type: ignore[arg-type]
 
@@ -63,13 +64,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         _print_spec_error(error)
         return ExitCode.INVALID
     except NotAnAssembly as error:
-        print(error, file=sys.stderr)
+        print(shown(str(error)), file=sys.stderr)
         return ExitCode.INVALID
     except UsageError as error:
-        print(f"rolecast: error: {error}", file=sys.stderr)
+        print(f"rolecast: error: {shown(str(error))}", file=sys.stderr)
         return ExitCode.USAGE
     except WriteError as error:
-        print(f"rolecast: error: {error}", file=sys.stderr)
+        print(f"rolecast: error: {shown(str(error))}", file=sys.stderr)
         return ExitCode.INVALID
     except KeyboardInterrupt:
         print("rolecast: interrupted", file=sys.stderr)
@@ -82,16 +83,16 @@ def main(argv: Sequence[str] | None = None) -> int:
 
         if isinstance(error, PlanFileError):
             # A plan file that cannot be read: its path and what is wrong with it, in one line.
-            print(f"rolecast: error: {error}", file=sys.stderr)
+            print(f"rolecast: error: {shown(str(error))}", file=sys.stderr)
             return ExitCode.INVALID
         if isinstance(error, SearchLimit):
             # The A* reference gave up on an instance too large for it: a limit, not a bug.
-            print(f"rolecast: error: {error} (use --solver cpsat)", file=sys.stderr)
+            print(f"rolecast: error: {shown(str(error))} (use --solver cpsat)", file=sys.stderr)
             return ExitCode.INVALID
         if getattr(args, "debug", False):
             traceback.print_exc()
         print(
-            f"rolecast: internal error: {type(error).__name__}: {error}\n"
+            f"rolecast: internal error: {type(error).__name__}: {shown(str(error))}\n"
             "This is a bug in rolecast, not in your spec; run again with --debug for details.",
             file=sys.stderr,
         )

@@ -9,6 +9,7 @@ import sys
 from pathlib import Path
 
 from compiler.base.defaults import ExitCode
+from compiler.base.text import shown
 from compiler.cli.common import STDIN, UsageError
 
 
@@ -28,13 +29,13 @@ def cmd_verify(args: argparse.Namespace) -> int:
         against = against_spec(plan, args.spec, include=args.include, workers=args.workers,
                                use_cache=not args.no_cache)
         for note in against.notes:
-            print(f"{args.plan}: note: {note}", file=sys.stderr)
+            print(shown(f"{args.plan}: note: {note}"), file=sys.stderr)
         violations = against.violations
     for violation in violations:
-        print(f"{args.plan}: violation: {violation}", file=sys.stderr)
+        print(shown(f"{args.plan}: violation: {violation}"), file=sys.stderr)
     if violations:
         count = f"{len(violations)} violation{'s' if len(violations) != 1 else ''}"
-        print(f"rolecast: error: {args.plan}: {count}", file=sys.stderr)
+        print(shown(f"rolecast: error: {args.plan}: {count}"), file=sys.stderr)
         return ExitCode.INVALID
     spec_too = " and its costs are the spec's" if args.spec else ""
     unchecked = ""
@@ -43,7 +44,7 @@ def cmd_verify(args: argparse.Namespace) -> int:
 
         gaps = physics_gaps(plan)
         for gap in gaps:
-            print(f"{args.plan}: note: physics not checked: {gap}", file=sys.stderr)
+            print(shown(f"{args.plan}: note: physics not checked: {gap}"), file=sys.stderr)
         unchecked = "; physics NOT checked, see the notes" if gaps else ""
     print(f"{args.plan}: ok (every constraint holds{spec_too}{unchecked}; objective cost "
           f"{plan.objective.cost:.4f}, makespan {plan.objective.makespan:.1f} s)")

@@ -110,6 +110,28 @@ def bidi_warnings(text: str, file: str) -> list[Diagnostic]:
 MAX_BIDI_WARNINGS = 100
 
 
+SPEC_CONTROL = re.compile("[\x01-\x08\x0b\x0e-\x1f\x7f-\x9f]")
+"""Control characters a spec may not hold: every C0 but tab, newline, form feed and carriage
+return (CRLF files), DEL and the C1 controls. In a string they reached the terminal raw through
+every message that quotes the string (an escape sequence there is a command to the terminal)."""
+MAX_CONTROL_ERRORS = 20
+
+
+def _control_characters(text: str, file: str) -> list[Diagnostic]:
+    found: list[Diagnostic] = []
+    for match in SPEC_CONTROL.finditer(text):
+        if len(found) == MAX_CONTROL_ERRORS:
+            break
+        index = match.start()
+        line = text.count("\n", 0, index) + 1
+        column = index - (text.rfind("\n", 0, index) + 1) + 1
+        found.append(Diagnostic(point_span(file, line, column),
+                                f"a control character (U+{ord(match.group(0)):04X}) in the file",
+                                ("a spec is text: only tab and newline are allowed between the "
+                                 "printable characters; remove it",)))
+    return found
+
+
 def parse_text(text: str, file: str) -> Tree:
     """Parse a whole spec; raise SpecError with every syntax error found."""
     if "\x00" in text:
@@ -118,6 +140,9 @@ def parse_text(text: str, file: str) -> Tree:
         column = index - (text.rfind("\n", 0, index) + 1) + 1
         message = "the file contains a NUL byte: is it a text file?"
         raise SpecError([Diagnostic(point_span(file, line, column), message)])
+    controls = _control_characters(text, file)
+    if controls:
+        raise SpecError(controls)
     diagnostics: list[Diagnostic] = []
     chunk, base_line = text, 0
     first_tree: Tree | None = None

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from compiler.base.text import shown
+
 
 @dataclass(frozen=True)
 class Violation:
@@ -16,4 +18,4 @@ class Violation:
     message: str
 
     def __str__(self) -> str:
-        return f"{self.kind}: {self.message}"
+        return shown(f"{self.kind}: {self.message}")  # names from a plan file are only text

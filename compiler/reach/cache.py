@@ -74,7 +74,7 @@ class ReachCache:
         try:
             # Owner-only: what another user could put here would be read as our results.
             self.directory.mkdir(mode=0o700, parents=True, exist_ok=True)
-            write_text_atomic(self.path(key), text)
+            write_text_atomic(self.path(key), text, private=True)
             return True
         except OSError as error:  # WriteError, or a directory that cannot be made
             if not self._warned:
