@@ -23,7 +23,9 @@ from __future__ import annotations
 
 import hashlib
 import os
+import signal
 import threading
+import time
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
@@ -191,8 +193,8 @@ def _run(jobs: list[tuple[str, Solve, Job]],
     ordered = sorted(jobs, key=lambda w: (w[2].kind != "human", w[1] is not solve_job, w[0]))
     done: set[str] = set()
     try:
-        with ProcessPoolExecutor(max_workers=min(workers, len(jobs)),
-                                 mp_context=_context()) as pool:
+        with ProcessPoolExecutor(max_workers=min(workers, len(jobs)), mp_context=_context(),
+                                 initializer=_die_with_parent, initargs=(os.getpid(),)) as pool:
             futures = {pool.submit(solve, job): key for key, solve, job in ordered}
             for future in as_completed(futures):
                 key = futures[future]
@@ -208,6 +210,32 @@ def _run(jobs: list[tuple[str, Solve, Job]],
             if key not in done:
                 done.add(key)
                 yield key, solve(job)
+
+
+def _die_with_parent(parent: int) -> None:
+    """A worker's first act: end when the process that started the pool ends, however it ends.
+
+    A pool's workers wait on a pipe whose other end they inherited themselves, so they never see
+    it close: SIGKILL or SIGTERM of `compile` left them idle for good, adopted by init. On Linux
+    the kernel sends them SIGKILL when their parent dies (prctl PR_SET_DEATHSIG); a watchdog
+    thread covers other systems, and the instant between the fork and the prctl call."""
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, signal.SIGKILL, 0, 0, 0)  # 1: PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass
+    started_by = os.getppid()
+
+    def watch() -> None:
+        while os.getppid() == started_by:
+            time.sleep(0.5)
+        os._exit(1)
+
+    if started_by == 1 != parent:
+        os._exit(1)  # the parent is already gone
+    threading.Thread(target=watch, name="die-with-parent", daemon=True).start()
 
 
 def _context() -> BaseContext:
