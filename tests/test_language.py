@@ -429,3 +429,18 @@ def test_one_objective(tmp_path: Path) -> None:
 def test_an_invalid_spec_is_a_spec_error_not_a_crash(tmp_path: Path) -> None:
     with pytest.raises(SpecError):
         load(tmp_path, "part A { mass 1 kg")
+
+
+@pytest.mark.parametrize(("written", "warned"), [
+    ("yaw 180", True), ("yaw 180 deg", False), ("yaw 3.1", False), ("yaw -7", True),
+    ("rpy (0, 0, 90)", True), ("yaw 7 rad", False)])
+def test_a_bare_angle_of_more_than_a_turn_warns_with_the_fix(tmp_path: Path, written: str,
+                                                             warned: bool) -> None:
+    """Issue 22: `yaw 180` silently meant 180 rad; the warning names the fix."""
+    spec = load(tmp_path, CELL.replace("yaw 180 deg", written) + "part A { mass 1 kg }\n"
+                "assembly X { join A -> X { task t: hold A at p for 5 s } }\n")
+    found = [w for w in spec.warnings if "a bare angle is in radians" in w.message]
+    assert bool(found) == warned
+    if warned:
+        assert "more than a full turn" in found[0].message
+        assert any("deg` if degrees were meant" in h for h in found[0].hints)

@@ -62,6 +62,13 @@ class Lowering:
         if not math.isfinite(value) or abs(value) > 1e12:
             self.errors.error(span, f"the number {number} is too large for {what}")
             return None
+        if unit is None and "angle" in expected and abs(value) > 2 * math.pi:
+            # A bare angle is radians: `yaw 180` turned the agent by 180 rad (about 93 deg of
+            # remainder), silently, where 180 deg was meant.
+            self.errors.warning(
+                span, f"a bare angle is in radians: {what} {number} is {number} rad, more than "
+                f"a full turn", f"write `{what} {number} deg` if degrees were meant, or give "
+                "the unit (`rad`)")
         result = convert(value, unit, expected)
         if result is None:
             assert unit is not None
