@@ -385,7 +385,9 @@ def test_run_headless_prints_events_as_json_lines_and_resumes(tmp_path: Path) ->
     assert [e["n"] for e in events] == list(range(len(events)))
     assert events[-1]["type"] == "end"
     logged = (tmp_path / "frame.plan.log").read_text().splitlines()[1:]
-    assert [json.loads(line) for line in logged] == events
+    # each line is the log's event, with the agents and V the stream adds (execution/stream.py)
+    assert [json.loads(line) for line in logged] == [
+        {k: v for k, v in e.items() if k not in ("agents", "V")} for e in events]
     assert "8/8 tasks" in result.stderr and "done" in result.stderr
     again = rolecast("run", "frame.plan.json", "--headless", cwd=tmp_path)
     assert again.returncode == 1 and "--resume" in again.stderr

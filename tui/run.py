@@ -22,7 +22,8 @@ from tui.screens import Job
 
 
 def _compile_job(run: RunTarget, resume: bool, sim: WorkerSim, seed: int | None,
-                 include: tuple[str, ...] = (), cycles: int | None = None) -> Job:
+                 include: tuple[str, ...] = (), cycles: int | None = None,
+                 overwrite: bool = False) -> Job:
     def job(progress: Progress) -> RunStart:
         from compiler.base.atomic import WriteError
         from compiler.base.diagnostics import SpecError, render_all
@@ -33,14 +34,16 @@ def _compile_job(run: RunTarget, resume: bool, sim: WorkerSim, seed: int | None,
             raise RunLogError(render_all(error)) from None
         except WriteError as error:
             raise RunLogError(str(error)) from None
-        return run.start(plan, resume=resume, sim=sim, seed=seed, cycles=cycles)
+        return run.start(plan, resume=resume, sim=sim, seed=seed, cycles=cycles,
+                         overwrite=overwrite)
 
     return job
 
 
 def run_command(target: str, *, speed: float = 1.0, manual: bool = False, log: str | None = None,
                 resume: bool = False, seed: int | None = None,
-                include: Sequence[str] = (), cycles: int | None = None) -> int:
+                include: Sequence[str] = (), cycles: int | None = None,
+                overwrite: bool = False) -> int:
     """`rolecast run SPEC_OR_PLAN`: 0 when the dashboard is quit, 1 for a spec, plan or log
     problem, 2 for a file that is not there. Errors are printed to stderr as `rolecast: error:`
     lines (a spec's as `FILE:L:C: error:`), never as a traceback."""
@@ -55,18 +58,19 @@ def run_command(target: str, *, speed: float = 1.0, manual: bool = False, log: s
     run = RunTarget.of(target, log)
     sim = WorkerSim(enabled=not manual)
     try:
-        run.check_log(resume)
+        run.check_log(resume, overwrite)
         if run.is_spec:
             _check_spec(run, target, tuple(include))
         if run.is_spec and not (resume and run.plan_path.is_file()):
-            app = make_app(job=_compile_job(run, resume, sim, seed, tuple(include), cycles),
-                           target=target, speed=speed)
+            app = make_app(job=_compile_job(run, resume, sim, seed, tuple(include), cycles,
+                                            overwrite), target=target, speed=speed)
         else:
             from compiler.execution.start import read_plan_to_run
 
             plan = (run.resumed_plan(tuple(include), f" (remove {run.log_path} to start again)")
                     if run.is_spec else read_plan_to_run(run.plan_path))
-            start = run.start(plan, resume=resume, sim=sim, seed=seed, cycles=cycles)
+            start = run.start(plan, resume=resume, sim=sim, seed=seed, cycles=cycles,
+                              overwrite=overwrite)
             app = make_app(start=start, speed=speed, target=target)
     except (PlanFileError, RunLogError) as error:
         print(f"rolecast: error: {error}", file=sys.stderr)

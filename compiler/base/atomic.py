@@ -42,8 +42,8 @@ def _kind(target: Path) -> str:
     FIFO: written in place) or 'dir'; anything else is a WriteError."""
     try:
         mode = os.stat(target).st_mode  # through symbolic links: what the name stands for
-    except FileNotFoundError:
-        return "new"
+    except (FileNotFoundError, NotADirectoryError):
+        return "new"  # the folder's problem, which check_writable words
     except OSError as error:
         raise WriteError(target, _reason(error)) from None
     if stat.S_ISREG(mode):

@@ -61,8 +61,13 @@ def add_run_arguments(run: argparse.ArgumentParser) -> None:
                      help="simulated seconds per real second (default 1)")
     run.add_argument("--manual", action="store_true",
                      help="no simulated worker: every gesture is a key press")
-    run.add_argument("--log", help="run log (default: NAME.plan.log beside the plan)")
+    run.add_argument("--log", metavar="LOG",
+                     help="run log (default: NAME.plan.log beside the plan); a device or a pipe "
+                     "(/dev/null, /dev/stdout) gets it as a stream; '-' keeps no log (with "
+                     "--headless, whose events are on standard output already)")
     run.add_argument("--resume", action="store_true", help="continue a run from its log")
+    run.add_argument("--overwrite", action="store_true",
+                     help="start a new run in place of the log that is there (it is replaced)")
     run.add_argument("--seed", type=int, default=None,
                      help="seed of the simulated worker's gestures")
     run.add_argument("--shift", type=cycles, default=None, metavar="N",
@@ -175,8 +180,11 @@ def build_parser() -> argparse.ArgumentParser:
     verify.set_defaults(run=cmd_verify)
 
     schema = sub.add_parser("schema", help="print the JSON Schema of the plan file")
-    schema.add_argument("--shift", action="store_true",
-                        help="the shift file's schema instead (rolecast shift -o)")
+    which = schema.add_mutually_exclusive_group()
+    which.add_argument("--shift", action="store_true",
+                       help="the shift file's schema instead (rolecast shift -o)")
+    which.add_argument("--events", action="store_true",
+                       help="the schema of one line of `rolecast run --headless` instead")
     schema.set_defaults(run=cmd_schema)
 
     run = sub.add_parser("run", help="execute a plan step by step in the terminal dashboard")

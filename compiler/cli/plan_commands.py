@@ -59,6 +59,11 @@ def cmd_schema(args: argparse.Namespace) -> int:
 
         print(json.dumps(shift_json_schema(), indent=2))
         return ExitCode.OK
+    if getattr(args, "events", False):
+        from compiler.execution.stream import events_json_schema
+
+        print(json.dumps(events_json_schema(), indent=2))
+        return ExitCode.OK
     from compiler.plan.read import plan_json_schema
 
     print(json.dumps(plan_json_schema(), indent=2))
@@ -78,7 +83,11 @@ def cmd_run(args: argparse.Namespace) -> int:
         from compiler.execution.headless import run_headless
 
         return int(run_headless(args.target, log=args.log, resume=args.resume, seed=args.seed,
-                                include=args.include, cycles=args.shift))
+                                include=args.include, cycles=args.shift,
+                                overwrite=args.overwrite))
+    if args.log == "-":
+        raise UsageError("--log - keeps no log, which only a headless run may do (its events "
+                         "are on standard output); the dashboard needs a log file")
     if not (sys.stdout.isatty() and sys.stdin.isatty()):
         print("rolecast: error: run needs a terminal for its dashboard (standard input or "
               "output is not one); pass --headless to run the plan without it, events to "
@@ -89,4 +98,4 @@ def cmd_run(args: argparse.Namespace) -> int:
 
     return int(run_command(args.target, speed=args.speed, manual=args.manual, log=args.log,
                            resume=args.resume, seed=args.seed, include=args.include,
-                           cycles=args.shift))
+                           cycles=args.shift, overwrite=args.overwrite))

@@ -76,9 +76,9 @@ def log_in_the_way(path: str | os.PathLike[str]) -> bool:
     return not (stat.S_ISREG(info.st_mode) and info.st_size == 0)
 
 
-def _exists_message(target: Path) -> str:
-    return (f"{target} exists: pass --resume to continue that run, or remove the file to start "
-            "again")
+def exists_message(target: Path) -> str:
+    return (f"{target} exists: pass --resume to continue that run, --overwrite to start a new "
+            "one in its place, or --log - to keep no log")
 
 
 def _lock(handle: IO[bytes], target: Path) -> None:
@@ -253,37 +253,77 @@ def _checked(contents: LogContents, target: Path, digest: str) -> LogContents:
     return contents
 
 
+NO_LOG = "-"
+"""`--log -`: no log file (a headless run's events are on standard output already)."""
+
+
+def is_stream(path: str | os.PathLike[str]) -> bool:
+    """A character device or a FIFO (`--log /dev/null`, a pipe a script reads): written as a
+    stream, with no lock and nothing to resume."""
+    try:
+        mode = os.stat(path).st_mode
+    except OSError:
+        return False
+    return stat.S_ISCHR(mode) or stat.S_ISFIFO(mode)
+
+
 @dataclass
 class RunLog:
-    """An open log, positioned at its end; every `append` is on disk when it returns."""
+    """An open log, positioned at its end; every `append` is on disk when it returns (on a
+    stream, written through; with no log at all, nowhere)."""
 
     path: Path
-    _file: IO[bytes] = field(repr=False)
+    _file: IO[bytes] | None = field(repr=False)
+    durable: bool = True
+    """A regular file: each line fsynced before the event applies, so a resume loses nothing."""
 
     @classmethod
-    def create(cls, path: str | os.PathLike[str], header: Mapping[str, Any]) -> RunLog:
+    def nowhere(cls) -> RunLog:
+        """`--log -`: a run that keeps no log (it cannot be resumed)."""
+        return cls(Path(NO_LOG), None, durable=False)
+
+    @classmethod
+    def create(cls, path: str | os.PathLike[str], header: Mapping[str, Any], *,
+               overwrite: bool = False) -> RunLog:
         """A new log, locked; refuses (LogExists) when a file is there, unless it is an empty
-        log (0 bytes: a run killed before its first line), which is taken over."""
+        log (0 bytes: a run killed before its first line), which is taken over, or `overwrite`
+        (`--overwrite`: the run there is replaced, once this run holds the lock). A device or a
+        FIFO is written as a stream."""
         target = Path(path)
         if target.is_dir():
             raise RunLogError(f"cannot write {target}: it is a directory")
+        if is_stream(target):
+            return cls._stream(target, header)
         handle: IO[bytes]
         try:
             handle = open(target, "xb")
         except FileExistsError:
-            if log_in_the_way(target):
-                raise LogExists(_exists_message(target)) from None
+            if log_in_the_way(target) and not overwrite:
+                raise LogExists(exists_message(target)) from None
             handle = _open_regular(target)
         except OSError as error:  # a folder missing or not writable: the user's to fix
             raise RunLogError(f"cannot write {target}: "
                               f"{(error.strerror or str(error)).lower()}") from None
         _lock(handle, target)
-        if os.fstat(handle.fileno()).st_size:  # filled by another run before our lock
-            handle.close()
-            raise LogExists(_exists_message(target))
+        if os.fstat(handle.fileno()).st_size:
+            if not overwrite:  # filled by another run before our lock
+                handle.close()
+                raise LogExists(exists_message(target))
+            handle.truncate(0)
         log = cls(target, handle)
         log._write(_encode({"format": LOG_FORMAT, "version": LOG_VERSION, **header}))
         fsync_directory(target.parent)
+        return log
+
+    @classmethod
+    def _stream(cls, target: Path, header: Mapping[str, Any]) -> RunLog:
+        try:
+            fd = os.open(target, os.O_WRONLY | os.O_NOCTTY)
+        except OSError as error:
+            raise RunLogError(f"cannot write {target}: "
+                              f"{(error.strerror or str(error)).lower()}") from None
+        log = cls(target, os.fdopen(fd, "wb"), durable=False)
+        log._write(_encode({"format": LOG_FORMAT, "version": LOG_VERSION, **header}))
         return log
 
     @classmethod
@@ -310,15 +350,18 @@ class RunLog:
     def _write(self, data: bytes) -> None:
         """One line on disk, or WriteError: a full disk or a file that takes no writes (a
         device) is the user's to fix, said as one line, not an internal error."""
+        if self._file is None:
+            return
         try:
             self._file.write(data)
             self._file.flush()
-            os.fsync(self._file.fileno())
+            if self.durable:
+                os.fsync(self._file.fileno())
         except OSError as error:
             raise WriteError(self.path, (error.strerror or str(error)).lower()) from None
 
     def close(self) -> None:
-        if not self._file.closed:
+        if self._file is not None and not self._file.closed:
             self._file.close()
 
 
@@ -342,12 +385,15 @@ def open_run(
     replan: Replan | None,
     name: str | None = None,
     cycles: int | None = None,
+    overwrite: bool = False,
 ) -> RunStart:
     """Start a run, or continue a killed one from its log with nothing lost and nothing twice.
 
     A resumed run takes its seed, worker simulation and cycles (a shift's, `--shift N`) from the
     log's header, not from the command line: they decide the events, and the rest of the run
     must be the one that was cut. A run of one cycle writes no `cycles` into its header.
+    `log_path` "-" keeps no log; a device or a FIFO gets the log as a stream; `overwrite`
+    replaces a log that is there with this new run's.
     """
     digest = plan_hash(plan)
     shown = name or Path(plan_path).name
@@ -356,8 +402,17 @@ def open_run(
                               "seed": 0 if seed is None else seed, "sim": sim.to_dict()}
     if cycles is not None and cycles > 1:
         header["cycles"] = cycles
+    if str(log_path) == NO_LOG:
+        if resume:
+            raise RunLogError("--resume needs a log to resume from, and --log - keeps none")
+        session = Session(plan, sim=sim, seed=0 if seed is None else seed, replan=replan,
+                          log=None, name=shown, cycles=cycles or 1)
+        return RunStart(session, RunLog.nowhere(), [])
+    if resume and is_stream(target):
+        raise RunLogError(f"{target} is a device or a pipe, not a log file: there is no run in "
+                          "it to resume")
     if not resume or (target.is_file() and not log_in_the_way(target)):
-        log = RunLog.create(target, header)
+        log = RunLog.create(target, header, overwrite=overwrite)
         notes = [f"{target} was empty (a run killed before its first line): started a new run "
                  "in it"] if resume else []
         session = Session(plan, sim=sim, seed=0 if seed is None else seed, replan=replan, log=log,

@@ -16,10 +16,13 @@ from compiler.base.progress import Progress
 from compiler.execution.events import WorkerSim
 from compiler.execution.replanning import SolverReplan
 from compiler.execution.runlog import (
+    NO_LOG,
     LogExists,
     RunLogError,
     RunStart,
     default_log_path,
+    exists_message,
+    is_stream,
     log_in_the_way,
     open_run,
 )
@@ -84,13 +87,18 @@ class RunTarget:
         return RunTarget(path, is_spec, plan_path,
                          Path(log) if log else default_log_path(plan_path))
 
-    def check_log(self, resume: bool) -> None:
-        """A fresh run never overwrites a log (RunLogError, LogExists)."""
+    def check_log(self, resume: bool, overwrite: bool = False) -> None:
+        """A fresh run never overwrites a log unless told to (RunLogError, LogExists); `-` (no
+        log) and a device or a FIFO (a stream) are never in the way."""
+        if resume and overwrite:
+            raise RunLogError("--resume continues the run in the log and --overwrite replaces "
+                              "it: give one of them")
+        if str(self.log_path) == NO_LOG or is_stream(self.log_path):
+            return
         if self.log_path.is_dir():
             raise RunLogError(f"cannot write {self.log_path}: it is a directory")
-        if not resume and log_in_the_way(self.log_path):
-            raise LogExists(f"{self.log_path} exists: pass --resume to continue that run, "
-                            "or remove the file to start again")
+        if not resume and not overwrite and log_in_the_way(self.log_path):
+            raise LogExists(exists_message(self.log_path))
 
     def check_spec(self, shown: str, include: Sequence[str] = ()) -> Spec:
         """The spec to run: it loads and has an assembly (SpecError, NotAnAssembly)."""
@@ -119,12 +127,13 @@ class RunTarget:
         return write_plan(plan, self.plan_path)  # the plan as its file has it: a resume's
 
     def start(self, plan: Plan, *, resume: bool, sim: WorkerSim, seed: int | None,
-              cycles: int | None = None) -> RunStart:
+              cycles: int | None = None, overwrite: bool = False) -> RunStart:
         """The run opened (or resumed from its log), with what to tell the user about the plan.
-        `cycles`: a shift of that many cycles of the plan (`--shift N`)."""
+        `cycles`: a shift of that many cycles of the plan (`--shift N`); `overwrite`: a log
+        that is there is replaced by this run's."""
         start = open_run(plan, plan_path=str(self.plan_path), log_path=self.log_path,
                          resume=resume, sim=sim, seed=seed, replan=SolverReplan(plan),
-                         cycles=cycles)
+                         cycles=cycles, overwrite=overwrite)
         start.notes.extend(solver_notes(plan))
         start.notes.extend(f"costs not physically checked: {gap}" for gap in physics_gaps(plan))
         return start
