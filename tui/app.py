@@ -117,7 +117,9 @@ class RunScreen(Screen[None]):
         replanned = False
         for event in events:
             touched.update(event.get("tasks") or [event.get("task") or ""])
-            replanned |= event["type"] in ("replan", "replan_failed", "reject")
+            # a replan changes any task; a shift's next cycle sets every task pending again
+            # (its event names none): both relabel every task, or cycle 1's ticks stay
+            replanned |= event["type"] in ("replan", "replan_failed", "reject", "cycle")
         tree = self.query_one(GraphTree)
         if replanned:
             tree.show_tasks(None)

@@ -270,6 +270,7 @@ def event_line(event: dict[str, object]) -> str:
         "replan_failed": f"{WARNING} {event.get('message')}",
         "accept": f"{DONE} {task} accepted",
         "end": f"{DONE} assembly done",
+        "cycle": f"↻ cycle {event.get('index')} begins, every task pending again",
         "stop": "⏸ stopped here (the run resumes from this time)",
     }
     return f"{t:6.1f} {words.get(str(kind), str(kind))}"
