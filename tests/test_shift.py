@@ -227,7 +227,7 @@ def test_a_long_break_brings_v_back_near_zero(cache: Path) -> None:
 
 def test_v_that_stays_near_one_is_warned_about(cache: Path) -> None:
     shift = _shift(NO_RECOVERY, 12, adapt="never", near_one=0.6)
-    warned = [w for w in shift.summary.warnings if "not sustainable" in w]
+    warned = [w for w in shift.summary.warnings if "not sustainable" in w and " with V = " in w]
     assert warned and "cobot" in warned[0]
     first = next(c.index for c in shift.cycles if c.V_start["cobot"] >= 0.6)
     assert f"cycle {first} " in warned[0]
@@ -352,6 +352,7 @@ def test_a_cycle_plan_short_of_a_proven_converged_solve_says_so(
     row = next(line for line in console.export_text().splitlines()
                if line.strip().startswith("│") and line.split("│")[1].strip() == "3")
     assert "not proven optimal" in row and "fatigue recost not converged" in row
-    warned = [line for line in summary_lines(shown) if line.startswith("warning:")]
-    assert any("(cycles 3;" in line for line in warned), warned
+    assert weak.shortfalls() == ["not proven optimal", "fatigue recost not converged"]
+    # the summary's warning is the file's own (summary.warnings), made when the shift ran:
+    # tests/test_shift_story.py checks it on a real solve that fell short, in file and page
     assert not any("less than a solved" in line for line in summary_lines(shift))

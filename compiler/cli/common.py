@@ -76,8 +76,16 @@ def console() -> Console:
     return Console() if sys.stdout.isatty() else Console(width=120)
 
 
+def _ascii_digits(text: str, expected: str) -> None:
+    """Numbers as the language writes them: int() and float() also read '٣' as 3."""
+    if not text.isascii():
+        raise argparse.ArgumentTypeError(f"expected {expected}, got {text!r}: numbers are "
+                                         "written with the digits 0-9")
+
+
 def positive_seconds(text: str) -> float:
     """An argparse type: a time in seconds, more than zero."""
+    _ascii_digits(text, "a number of seconds")
     try:
         value = float(text)
     except ValueError:
@@ -89,6 +97,7 @@ def positive_seconds(text: str) -> float:
 
 def positive_int(text: str) -> int:
     """An argparse type: a whole number, at least 1."""
+    _ascii_digits(text, "a whole number")
     try:
         value = int(text)
     except ValueError:

@@ -18,17 +18,32 @@ from compiler.cli.common import STDIN, UsageError
 if TYPE_CHECKING:
     from compiler.shift.simulate import ShiftRequest
 
+ADAPT_METAVAR = "never|cycle|threshold V"
+"""How `--adapt` reads in the usage and the help: its real grammar, one mode, V after
+`threshold` only (argparse would say `MODE [MODE ...]`)."""
+
+
+class _ShiftHelp(argparse.HelpFormatter):
+    """The default layout, with `--adapt` shown as its grammar."""
+
+    def _format_args(self, action: argparse.Action, default_metavar: str) -> str:
+        if action.dest == "adapt":
+            return ADAPT_METAVAR
+        return super()._format_args(action, default_metavar)
+
 
 def add_shift_command(sub: Any, cycles: Any, positive_float: Any,
                       compute_options: Any, include_option: Any) -> None:
     """Register `rolecast shift` (argparse only: the pipeline loads when the command runs)."""
     shift = sub.add_parser(
         "shift", help="simulate a shift of repeated cycles, fatigue carried between them",
+        formatter_class=_ShiftHelp,
         description="Simulate N consecutive cycles of the spec's assembly. Each agent's joint "
         "fatigue (eq. 4) is carried from cycle to cycle and recovers while it waits, between "
         "cycles and during breaks. --adapt cycle solves every cycle again from the fatigue it "
         "starts with; threshold V only when some agent's V would pass V with the plan in "
-        "force; never keeps the first cycle's plan.")
+        "force; never keeps the first cycle's plan. Adapting, the same shift with the first "
+        "plan kept is run too, and the trade printed: cost, throughput, each agent's peak V.")
     shift.add_argument("spec")
     shift.add_argument("--cycles", type=cycles, required=True, metavar="N",
                        help="cycles to simulate")
@@ -36,8 +51,12 @@ def add_shift_command(sub: Any, cycles: Any, positive_float: Any,
                        help="a cycle starts every T (180, 180 s, 3 min; default: back to back)")
     shift.add_argument("--breaks", metavar="TEXT", default=None,
                        help='breaks, e.g. "every 2 h for 15 min" or "at 4 h for 30 min"')
-    shift.add_argument("--adapt", nargs="+", metavar="MODE", default=None,
+    shift.add_argument("--adapt", nargs="+", default=None,
                        help="never, cycle (default) or threshold V (0 < V < 1)")
+    shift.add_argument("--min-saving", metavar="FRACTION", default=None,
+                       help="adapting, adopt a solved plan only when it saves at least this "
+                       "share of the cost of the plan in force, e.g. 5%% or 0.05 (default 0: "
+                       "any cheaper plan); keeps a near tie from moving a task back and forth")
     shift.add_argument("-o", "--output", metavar="SHIFT.json", default=None,
                        help="write the shift file (every cycle, V along the shift, the summary) "
                        "and its plot beside it, SHIFT.html")
@@ -63,14 +82,35 @@ def _adapt(words: list[str] | None) -> tuple[AdaptMode, float | None]:
     if len(rest) != 1:
         raise UsageError("--adapt threshold needs one value V between 0 and 1, e.g. "
                          "--adapt threshold 0.6")
-    try:
-        value = float(rest[0])
-    except ValueError:
-        raise UsageError(f"--adapt threshold: expected a number, got {rest[0]!r}") from None
+    value = _number(rest[0], "--adapt threshold")
     if not 0.0 < value < 1.0:
         raise UsageError(f"--adapt threshold: V is between 0 and 1 (not included), got "
                          f"{rest[0]}")
     return "threshold", value
+
+
+def _number(text: str, option: str) -> float:
+    """A number as the language writes one: the digits 0-9 only (float() also takes '٣')."""
+    try:
+        if not text.isascii():
+            raise ValueError
+        return float(text)
+    except ValueError:
+        raise UsageError(f"{option}: expected a number (digits 0-9), got {text!r}") from None
+
+
+def _min_saving(text: str | None) -> float:
+    """`--min-saving 5%`, `5 %` or `0.05`: a fraction from 0 up to 1 (not included)."""
+    if text is None:
+        return 0.0
+    body = text.strip()
+    percent = body.endswith("%")
+    value = _number(body.removesuffix("%").strip(), "--min-saving")
+    fraction = value / 100.0 if percent else value
+    if not 0.0 <= fraction < 1.0:
+        raise UsageError(f"--min-saving: a share of the cost from 0 up to 100 % (not "
+                         f"included), got {text!r}")
+    return fraction
 
 
 def request_of(args: argparse.Namespace) -> ShiftRequest:
@@ -82,8 +122,13 @@ def request_of(args: argparse.Namespace) -> ShiftRequest:
     adapt, threshold = _adapt(args.adapt)
     takt = None if args.takt is None else parse_duration(args.takt)
     breaks = () if args.breaks is None else parse_breaks(args.breaks)
+    min_saving = _min_saving(args.min_saving)
+    if min_saving and adapt == "never":
+        raise UsageError("--min-saving goes with --adapt cycle or threshold: with never no "
+                         "plan is solved after the first")
     return ShiftRequest(cycles=args.cycles, takt=takt, breaks=breaks, breaks_text=args.breaks,
-                        adapt=adapt, threshold=threshold, time_limit=args.time_limit)
+                        adapt=adapt, threshold=threshold, time_limit=args.time_limit,
+                        min_saving=min_saving)
 
 
 def cmd_shift(args: argparse.Namespace) -> int:

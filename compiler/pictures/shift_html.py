@@ -4,7 +4,8 @@ in one HTML page that opens offline, drawn with the report's plotly setup
 (compiler.pictures.report_html).
 
 Every number is the shift file's own: the V curve is its `curve`, the breaks its `breaks`, the
-bars its cycles' `cost` and `makespan`; nothing is recomputed.
+bars its cycles' `cost` and `makespan`; nothing is recomputed. The summary's lines, the caveats
+with them, are the terminal's (compiler.shift.story).
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from compiler.base.version import __version__
 from compiler.pictures.charts import PALETTE, TEMPLATE
 from compiler.pictures.report_html import STYLE, _cell, _chart, _e, _plotly_js, _table
 from compiler.shift.model import Shift
+from compiler.shift.story import plan_words, summary_lines
 
 if TYPE_CHECKING:
     import plotly.graph_objects as go
@@ -76,12 +78,13 @@ def _cycle_rows(shift: Shift) -> list[str]:
     agents = [a.name for a in shift.agents]
     rows = []
     for c in shift.cycles:
-        moved = "; ".join(f"{m.task} {m.from_} → {m.to}: {m.why}" for m in c.moves) or "-"
+        moved = "; ".join([f"{m.task} {m.from_} → {m.to}: {m.why}" for m in c.moves]
+                          + [f"route changed: {r.why}" for r in c.routes]) or "-"
         cells = [f'<td class="num">{c.index}</td>', f'<td class="num">{c.start:.0f}</td>',
                  f'<td class="num">{c.makespan:.1f}</td>', _cell(c.cost, c.reason),
                  *(f'<td class="num">{c.V[a]:.3f}</td>' for a in agents),
-                 f"<td>{'solved' if c.solved else 'kept'}{', missed takt' if c.takt_missed else ''}"
-                 f"</td>", f"<td>{_e(moved)}</td>"]
+                 f"<td>{_e(plan_words(c, shift.settings.min_saving))}</td>",
+                 f"<td>{_e(moved)}</td>"]
         rows.append(f"<tr>{''.join(cells)}</tr>")
     return rows
 
@@ -90,7 +93,12 @@ def shift_html(shift: Shift, title: str | None = None) -> str:
     name = title or shift.spec.path
     s = shift.summary
     agents = [a.name for a in shift.agents]
-    warnings = "".join(f'<p class="note">{_e(w)}</p>' for w in s.warnings)
+    lines = summary_lines(shift)
+    summary = ('<ul class="summary">' + "".join(
+        f"<li>{_e(line)}</li>" for line in lines if not line.startswith("warning: "))
+        + "</ul>")
+    warnings = "".join(f'<p class="note">{_e(line)}</p>' for line in lines
+                       if line.startswith("warning: "))
     per_agent = _table(["agent", "peak V", "mean V at cycle ends", "V at the end"], [
         f'<tr><td>{_e(a)}</td><td class="num">{v.peak:.3f}</td><td class="num">{v.mean:.3f}'
         f'</td><td class="num">{v.end:.3f}</td></tr>' for a, v in s.V.items()])
@@ -100,6 +108,8 @@ def shift_html(shift: Shift, title: str | None = None) -> str:
         f"adapt {_e(shift.settings.adapt)} · {s.throughput_per_hour:.2f} cycles per hour · "
         f"allocation changed in {s.changes} cycles · rolecast {_e(__version__)}</p>",
         warnings,
+        '<h2 id="summary">Summary</h2>',
+        summary,
         '<h2 id="fatigue">Fatigue V over the shift</h2>',
         _chart(fatigue_over_shift(shift), "chart-shift-fatigue"),
         per_agent,

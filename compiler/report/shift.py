@@ -2,8 +2,9 @@
 of every agent over the shift as a text chart (what `rolecast shift` prints).
 
 Everything is read from the shift file's model (compiler.shift.model), never recomputed, so the
-same pictures can be drawn from a SHIFT.json written earlier. Every meaning is carried by a bar,
-a number or a word, never by colour alone.
+same pictures can be drawn from a SHIFT.json written earlier; the words are compiler.shift.story's,
+the ones the page (SHIFT.html) shows. Every meaning is carried by a bar, a number or a word,
+never by colour alone.
 """
 
 from __future__ import annotations
@@ -14,8 +15,10 @@ from rich.console import Group
 from rich.table import Table
 from rich.text import Text
 
-from compiler.shift.breaks import clock
 from compiler.shift.model import Shift, ShiftCycle
+from compiler.shift.story import clock_short, moved, plan_words, summary_lines
+
+__all__ = ["cycle_table", "fatigue_chart", "moves_text", "summary_lines"]
 
 CHART_HEIGHT = 8
 """Rows of one agent's V chart (V from 0 to 1)."""
@@ -29,14 +32,13 @@ def _cost(value: float | None) -> str:
 
 
 def _moved(cycle: ShiftCycle) -> str:
-    if not cycle.moves:
-        return "-"
-    return ", ".join(f"{m.task} {m.from_}→{m.to}" for m in cycle.moves)
+    return ", ".join(moved(cycle)) or "-"
 
 
 def cycle_table(shift: Shift) -> Table:
     """One row per cycle: when, how long, the allocation's cost (eq. 7 summed), V at its end per
-    agent, what moved and whether it was solved again."""
+    agent, what moved (a task to another agent, a node made another way) and whether it was
+    solved again."""
     agents = [a.name for a in shift.agents]
     table = Table(title="Cycles of the shift (V = eq. 6 at each cycle's end)",
                   title_justify="left")
@@ -49,82 +51,25 @@ def cycle_table(shift: Shift) -> Table:
     table.add_column("plan")
     table.add_column("moved")
     for cycle in shift.cycles:
-        plan = "solved" if cycle.solved else "kept"
-        plan += "".join(f" ({why})" for why in _degraded(cycle))
-        if cycle.takt_missed:
-            plan += ", missed takt"
         table.add_row(
             str(cycle.index), clock_short(cycle.start), f"{cycle.makespan:.1f} s",
-            _cost(cycle.cost), *(f"{cycle.V[a]:.3f}" for a in agents), plan, _moved(cycle))
+            _cost(cycle.cost), *(f"{cycle.V[a]:.3f}" for a in agents),
+            plan_words(cycle, shift.settings.min_saving), _moved(cycle))
     return table
 
 
-def clock_short(seconds: float) -> str:
-    """h:mm:ss from the shift's start."""
-    whole = int(round(seconds))
-    hours, rest = divmod(whole, 3600)
-    minutes, secs = divmod(rest, 60)
-    return f"{hours}:{minutes:02d}:{secs:02d}"
-
-
 def moves_text(shift: Shift) -> Text:
-    """Every task that changed agent, with the cost comparison that moved it."""
+    """Every task that changed agent and every node made by another alternative, with the cost
+    comparison that moved it."""
     text = Text()
     for cycle in shift.cycles:
         for move in cycle.moves:
             text.append(f"cycle {cycle.index}: {move.task} {move.from_} → {move.to}: {move.why}\n")
+        for route in cycle.routes:
+            text.append(f"cycle {cycle.index}: route changed: {route.why}\n")
     if not text.plain:
-        text.append("no task changed agent during the shift\n")
+        text.append("no task changed agent and no route changed during the shift\n")
     return text
-
-
-def summary_lines(shift: Shift) -> list[str]:
-    """Cycles completed, throughput, peak and mean V per agent, how often the plan changed, and
-    every warning (V near 1, a task beyond its agent, the shift stopped)."""
-    s = shift.summary
-    lines = [
-        f"cycles completed: {s.cycles_completed} of {s.cycles_requested} in "
-        f"{clock(round(s.duration))} ({clock_short(s.duration)}); throughput "
-        f"{s.throughput_per_hour:.2f} cycles per hour",
-        f"allocation changed in {s.changes} cycle{'s' if s.changes != 1 else ''} "
-        f"(adapt {shift.settings.adapt}"
-        + (f" {shift.settings.threshold:g}" if shift.settings.threshold is not None else "")
-        + ")",
-    ]
-    for agent, v in s.V.items():
-        lines.append(f"{agent}: V peak {v.peak:.3f}, mean at cycle ends {v.mean:.3f}, "
-                     f"at the shift's end {v.end:.3f}")
-    if s.missed_takt:
-        lines.append(f"cycles that missed the takt: {', '.join(map(str, s.missed_takt))}")
-    if shift.breaks:
-        lines.append(f"breaks taken: {len(shift.breaks)} ("
-                     + ", ".join(f"{clock_short(b.start)}-{clock_short(b.end)}"
-                                 for b in shift.breaks[:6])
-                     + (", ..." if len(shift.breaks) > 6 else "") + ")")
-    lines.extend(f"warning: {w}" for w in s.warnings)
-    weak = [c.index for c in shift.cycles if _degraded(c)]
-    if weak:
-        shown = ", ".join(map(str, weak[:12])) + (", ..." if len(weak) > 12 else "")
-        lines.append(f"warning: {len(weak)} cycle plan{'s are' if len(weak) != 1 else ' is'} "
-                     f"less than a solved, converged allocation (cycles {shown}; the table says "
-                     "how): a task that moves in such a cycle may be the solver's, not the "
-                     "team's, near tie")
-    return lines
-
-
-def _degraded(cycle: ShiftCycle) -> list[str]:
-    """How a cycle's plan falls short of a proven, converged solve (empty: it does not)."""
-    solver = cycle.solver
-    if solver is None:
-        return []
-    out = []
-    if solver.status == "HEURISTIC":
-        out.append("heuristic: degraded")
-    elif solver.status != "OPTIMAL":
-        out.append("not proven optimal")
-    if not solver.converged:
-        out.append("fatigue recost not converged")
-    return out
 
 
 def _column_peaks(points: Sequence[Sequence[float]], end: float, width: int) -> list[float]:

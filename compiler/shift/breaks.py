@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import math
 import re
+import unicodedata
 from dataclasses import dataclass
 from typing import Literal
 
@@ -34,7 +35,14 @@ UNITS = {"s": 1.0, "sec": 1.0, "second": 1.0, "seconds": 1.0, "min": 60.0, "minu
 SEPARATORS = {",", ";", "and"}
 
 _TOKEN = re.compile(r"\s*(?:(?P<number>[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?)"
-                    r"|(?P<word>[A-Za-z]+)|(?P<punct>[,;])|(?P<other>\S))")
+                    r"|(?P<word>[A-Za-z]+)|(?P<punct>[,;])|(?P<other>\S))", re.ASCII)
+"""ASCII only, as the language: Unicode's digit class would read '٣' (an Arabic-Indic digit)
+as 3."""
+
+SHORTEST_BREAK_TIME = 1.0
+"""s: the least interval, time or length a break clause may give. A shorter one means nothing
+on a shop floor, and at 1e-300 s the clock's arithmetic no longer tells one multiple of the
+interval from the next."""
 
 
 @dataclass(frozen=True)
@@ -80,8 +88,12 @@ def _tokens(text: str, argument: str) -> list[Token]:
         kind = found.lastgroup or "other"
         start = found.start(kind)
         if kind == "other":
+            char = found.group(kind)
+            hint = (f"numbers are written with the digits 0-9; {char!r} is "
+                    f"{unicodedata.name(char, 'not one')}"
+                    if unicodedata.category(char) == "Nd" else "")
             raise _error(argument, text, start + 1, start + 2,
-                         f"unexpected character {found.group(kind)!r}")
+                         f"unexpected character {char!r}", hint)
         out.append(Token(kind, found.group(kind), start + 1))
         position = found.end()
     return out
@@ -129,8 +141,9 @@ class _Reader:
         self.at += 1
         return token
 
-    def time(self, what: str) -> float:
-        """A number and an optional unit of time, in seconds, more than zero."""
+    def time(self, what: str, least: float = 0.0) -> float:
+        """A number and an optional unit of time, in seconds, more than zero (and at least
+        `least` when that is given)."""
         token = self.peek()
         if token is None or token.kind != "number":
             raise self.fail(f"expected {what} (a number of s, min or h), found {self.found()}")
@@ -153,6 +166,10 @@ class _Reader:
         if seconds <= 0:
             raise _error(self.argument, self.text, token.column, end,
                          f"{what} must be more than zero, found {token.text}")
+        if seconds < least:
+            raise _error(self.argument, self.text, token.column, end,
+                         f"{what} of {self.text[token.column - 1:end - 1]} is under "
+                         f"{clock(least)}", f"a break's times are {clock(least)} or more")
         return seconds
 
 
@@ -165,9 +182,10 @@ def parse_breaks(text: str, argument: str = BREAKS_ARGUMENT) -> tuple[BreakRule,
     while True:
         head = reader.word("every", "at")
         kind: Literal["every", "at"] = "every" if head.text.lower() == "every" else "at"
-        when = reader.time("the interval" if kind == "every" else "the time of the break")
+        when = reader.time("the interval" if kind == "every" else "the time of the break",
+                           SHORTEST_BREAK_TIME)
         reader.word("for")
-        length = reader.time("the length of the break")
+        length = reader.time("the length of the break", SHORTEST_BREAK_TIME)
         if kind == "every" and length >= when:
             raise _error(argument, text, head.column, reader.tokens[reader.at - 1].column + len(
                 reader.tokens[reader.at - 1].text),

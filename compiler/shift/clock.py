@@ -66,11 +66,22 @@ class ShiftClock:
             taken.append(TakenBreak(begin, end, rule))
             self.free_at = end
             start = max(start, end)
-            self._due[k] = None if rule.kind == "at" else (
-                math.floor(end / rule.time) + 1) * rule.time
+            self._due[k] = None if rule.kind == "at" else _next_multiple(end, rule.time)
         return start, taken
+
+    def due(self) -> list[tuple[BreakRule, float]]:
+        """Every rule's next break not taken yet, with when it is (or was) due."""
+        return [(rule, when) for rule, when in zip(self.rules, self._due, strict=True)
+                if when is not None]
 
     def cycle_ran(self, start: float, end: float) -> None:
         """A cycle ran from `start` to `end`: the next may start at its slot once this ends."""
         self.free_at = end
         self.slot = end if self.takt is None else start + self.takt
+
+
+def _next_multiple(after: float, interval: float) -> float:
+    """The first multiple of `interval` later than `after` (never `after` itself: a rounding
+    that lands on it would make the same break due again, without end)."""
+    when = (math.floor(after / interval) + 1) * interval
+    return when if when > after else after + interval

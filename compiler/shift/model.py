@@ -50,7 +50,11 @@ class ShiftSettings(_Model):
     threshold: float | None
     """The V of `--adapt threshold V`."""
     near_one: float
-    """A V at a cycle's start from this up is warned about: the agent no longer recovers."""
+    """A V at a cycle's start from this up (the agent's, or one joint's) is warned about: it no
+    longer recovers."""
+    min_saving: float = 0.0
+    """`--min-saving`: the fraction of the plan in force's cost a solved plan must save to be
+    adopted (0: any cheaper plan is)."""
     solver: SolverName
     seed: int
     time_limit: float
@@ -128,12 +132,46 @@ class ShiftMove(_Model):
     why: str
 
 
+class ShiftRoute(_Model):
+    """A node of the AND/OR graph made another way than in the cycle before: another hyperarc
+    chosen, its tasks in the plan instead of the old one's."""
+
+    node: str
+    """The node (an assembly state) whose alternative changed."""
+    from_: str = Field(alias="from")
+    """The hyperarc chosen for it in the cycle before."""
+    to: str
+    """The hyperarc chosen now."""
+    kept_tasks: dict[str, str]
+    """task -> agent: the tasks the old way had and the new one has not, on their agents."""
+    new_tasks: dict[str, str]
+    """task -> agent: the tasks of the new way the old one had not."""
+    kept_cost: float | None
+    """Those old tasks' cost had the previous cycle's plan been kept (from this cycle's
+    fatigue, along that plan's times); null when one is infinite."""
+    new_cost: float | None
+    """The new tasks' cost in this cycle's plan."""
+    why: str
+
+
 class ShiftSolver(_Model):
     status: PlanStatus
     iterations: int
     converged: bool
     wall_s: float
     """Timing: not reproducible."""
+
+    def shortfalls(self) -> list[str]:
+        """How this solve falls short of a proven, converged allocation, in the words the
+        table, the summary's warning and the page use (empty: it does not)."""
+        out = []
+        if self.status == "HEURISTIC":
+            out.append("heuristic: degraded")
+        elif self.status != "OPTIMAL":
+            out.append("not proven optimal")
+        if not self.converged:
+            out.append("fatigue recost not converged")
+        return out
 
 
 class ShiftCycle(_Model):
@@ -161,7 +199,12 @@ class ShiftCycle(_Model):
     why: str
     kept_cost: float | None = None
     """With a new plan: what the previous plan would have cost from this cycle's fatigue."""
+    declined_cost: float | None = None
+    """With `--min-saving`: what the plan the solve found would have cost, turned down because
+    it saved less than that fraction of `kept_cost` (the plan in force was kept)."""
     moves: list[ShiftMove] = Field(default_factory=list)
+    routes: list[ShiftRoute] = Field(default_factory=list)
+    """The nodes made by another alternative than in the cycle before."""
     takt_missed: bool = False
     solver: ShiftSolver | None = None
 
@@ -172,11 +215,35 @@ class ShiftBreak(_Model):
     rule: str
 
 
+class ShiftBreakNotTaken(_Model):
+    """A break a rule made due that the shift did not take (it ended first)."""
+
+    rule: str
+    due: float
+    """s: when it was due."""
+    why: str
+
+
 class AgentSummary(_Model):
     peak: float
     mean: float
     """Mean of V at the cycles' ends."""
     end: float
+
+
+class ShiftComparison(_Model):
+    """The same shift with `adapt never` (the first cycle's plan all shift, the same breaks and
+    takt): what adapting the allocation bought, against what it cost."""
+
+    adapt: Literal["never"] = "never"
+    cycles_completed: int
+    duration: float
+    """s to its last cycle's end."""
+    throughput_per_hour: float
+    cost: float | None
+    """Eq. (7) summed over its cycles; null when a task became infinite for its agent."""
+    peak: dict[str, float]
+    """agent -> the largest V during it."""
 
 
 class ShiftSummary(_Model):
@@ -185,6 +252,8 @@ class ShiftSummary(_Model):
     duration: float
     """s from the shift's start to the last cycle's end."""
     throughput_per_hour: float
+    cost: float | None = None
+    """Eq. (7) summed over the cycles; null when a task became infinite for its agent."""
     V: dict[str, AgentSummary]
     changes: int
     """Cycles whose allocation differs from the cycle before's."""
@@ -192,6 +261,8 @@ class ShiftSummary(_Model):
     warnings: list[str]
     stopped: str | None = None
     """Why the shift ended before its last cycle."""
+    never: ShiftComparison | None = None
+    """With `adapt cycle` or `threshold`: the same shift with the first plan kept all along."""
     wall_s: float
     """Timing: not reproducible."""
 
@@ -204,6 +275,8 @@ class Shift(_Model):
     agents: list[ShiftAgent]
     profiles: list[ShiftProfile]
     breaks: list[ShiftBreak]
+    breaks_not_taken: list[ShiftBreakNotTaken] = Field(default_factory=list)
+    """Breaks that fell due but were not taken: the shift ended first."""
     cycles: list[ShiftCycle]
     curve: dict[str, list[list[float]]]
     """agent -> [t, V] along the shift: every task segment's end, every cycle's and break's ends,

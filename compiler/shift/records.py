@@ -15,6 +15,7 @@ import numpy as np
 
 from compiler.cost.analysis import Analysis
 from compiler.plan.model import SpecRef
+from compiler.shift.breaks import BreakRule
 from compiler.shift.clock import TakenBreak
 from compiler.shift.cycle import Outcome, State, Team
 from compiler.shift.model import (
@@ -22,7 +23,9 @@ from compiler.shift.model import (
     Shift,
     ShiftAgent,
     ShiftBreak,
+    ShiftBreakNotTaken,
     ShiftBreakRule,
+    ShiftComparison,
     ShiftCycle,
     ShiftJoint,
     ShiftProfile,
@@ -50,6 +53,7 @@ class ShiftRecorder:
         self.curve: dict[str, list[list[float]]] = {a: [[0.0, 0.0]] for a in team.params}
         self.warnings: list[str] = []
         self.stopped: str | None = None
+        self.not_taken: list[ShiftBreakNotTaken] = []
         self._warned: set[tuple[str, str]] = set()
         self._used: dict[tuple[str, str, tuple[str, ...]], None] = {}
 
@@ -106,19 +110,63 @@ class ShiftRecorder:
             self._warned.add(key)
             self.warnings.append(message)
 
-    def cycle(self, record: ShiftCycle) -> None:
+    def cycle(self, record: ShiftCycle, start: State) -> None:
+        """A cycle done, `start` its agents' joints at its start: what to warn about."""
         self.cycles.append(record)
+        near = self.request.near_one
         for agent, v in record.V_start.items():
-            if v >= self.request.near_one:
+            if v >= near:
                 self._warn((agent, "near one"), (
                     f"{agent} starts cycle {record.index} with V = {v:.3f}: it no longer "
                     "recovers between cycles (eq. 4 saturates at 1), so this allocation is not "
                     "sustainable"))
+        for agent, joints in start.items():
+            self._joints_near_one(record, agent, joints)
         for task in record.tasks:
             if task.cost is None:
                 self._warn((task.agent, "infinite"), (
                     f"cycle {record.index}: {task.task} is beyond {task.agent} "
                     f"({task.reason}): the allocation is not sustainable"))
+
+    def _joints_near_one(self, record: ShiftCycle, agent: str, joints: np.ndarray) -> None:
+        """A joint at V >= near_one no longer recovers, whatever its agent's V (eq. 6 is a mean
+        over an arm: five joints at 1 and two at rest read 5/7, under any threshold near 1), so
+        every such joint is named, once, in the cycle it first starts there."""
+        names = self.team.params[agent].joints
+        near = self.request.near_one
+        fresh = [(names[k], float(v)) for k, v in enumerate(joints)
+                 if v >= near and (agent, f"joint {names[k]}") not in self._warned]
+        if not fresh:
+            return
+        for joint, _ in fresh:
+            self._warned.add((agent, f"joint {joint}"))
+        listed = ", ".join(f"{j} at V = {v:.3f}" for j, v in fresh)
+        one = len(fresh) == 1
+        self.warnings.append(
+            f"{agent}'s joint{'' if one else 's'} {listed} start{'s' if one else ''} cycle "
+            f"{record.index} at or above {near:g}, though {agent}'s V (eq. 6, the mean over an "
+            f"arm) is {record.V_start[agent]:.3f}: "
+            f"{'it hardly recovers' if one else 'they hardly recover'} between cycles, so this "
+            f"allocation is not sustainable for {'it' if one else 'them'}")
+
+    def breaks_due(self, due: Sequence[tuple[BreakRule, float]], ended: float) -> None:
+        """The breaks the rules made due that the shift did not take: the shift ended first.
+        One the clock reached (due by the last cycle's end) was owed; one due later is said
+        too for an `at` rule, whose only break it was."""
+        if not self.cycles:
+            return
+        for rule, when in due:
+            if when > ended and rule.kind == "every":
+                continue
+            if when > ended:
+                why = (f"due at {_hms(when)}, after the shift's end at {_hms(ended)}")
+            elif abs(when - ended) <= 1e-6:
+                why = (f"due at {_hms(when)}, as the shift's last cycle ended: no cycle after "
+                       "it to rest before")
+            else:
+                why = (f"due at {_hms(when)} during the last cycle, which ended the shift at "
+                       f"{_hms(ended)} (a break waits for the cycle under way to end)")
+            self.not_taken.append(ShiftBreakNotTaken(rule=str(rule), due=when, why=why))
 
     def stop(self, reason: str) -> None:
         self.stopped = reason
@@ -158,7 +206,7 @@ class ShiftRecorder:
                 tcps=list(tcps), segments=segments))
         return out
 
-    def _summary(self, wall_s: float) -> ShiftSummary:
+    def summary(self, wall_s: float, never: ShiftComparison | None = None) -> ShiftSummary:
         cycles = self.cycles
         duration = cycles[-1].end if cycles else 0.0
         per_agent = {}
@@ -168,15 +216,31 @@ class ShiftRecorder:
                 peak=max([c.peak[agent] for c in cycles], default=0.0),
                 mean=math.fsum(ends) / len(ends) if ends else 0.0,
                 end=ends[-1] if ends else 0.0)
+        costs = [c.cost for c in cycles]
         return ShiftSummary(
             cycles_requested=self.request.cycles, cycles_completed=len(cycles),
             duration=duration,
             throughput_per_hour=len(cycles) / (duration / 3600.0) if duration > 0 else 0.0,
+            cost=None if any(c is None for c in costs) else math.fsum(
+                c for c in costs if c is not None),
             V=per_agent, changes=sum(c.changed for c in cycles),
             missed_takt=[c.index for c in cycles if c.takt_missed],
-            warnings=list(self.warnings), stopped=self.stopped, wall_s=wall_s)
+            warnings=[*self.warnings, *self._shortfall_warning()], stopped=self.stopped,
+            never=never, wall_s=wall_s)
 
-    def shift(self, wall_s: float) -> Shift:
+    def _shortfall_warning(self) -> list[str]:
+        """One warning naming the cycles whose solve fell short of a proven, converged
+        allocation (the table says how, cycle by cycle)."""
+        weak = [c.index for c in self.cycles if c.solver is not None and c.solver.shortfalls()]
+        if not weak:
+            return []
+        shown = ", ".join(map(str, weak[:12])) + (", ..." if len(weak) > 12 else "")
+        return [f"{len(weak)} cycle plan{'s are' if len(weak) != 1 else ' is'} less than a "
+                f"solved, converged allocation (cycles {shown}; each cycle's solver says how): "
+                "a task that moves in such a cycle may be the solver's, not the team's, near "
+                "tie"]
+
+    def shift(self, wall_s: float, never: ShiftComparison | None = None) -> Shift:
         spec, request = self.analysis.spec, self.request
         settings = spec.settings
         return Shift(
@@ -186,7 +250,17 @@ class ShiftRecorder:
                 break_rules=[ShiftBreakRule(kind=r.kind, time=r.time, duration=r.duration)
                              for r in request.breaks],
                 adapt=request.adapt, threshold=request.threshold, near_one=request.near_one,
-                solver=settings.solver, seed=settings.seed,
+                min_saving=request.min_saving, solver=settings.solver, seed=settings.seed,
                 time_limit=request.time_limit or settings.time_limit),
             agents=self._agents(), profiles=self._profiles(), breaks=self.breaks,
-            cycles=self.cycles, curve=self.curve, summary=self._summary(wall_s))
+            breaks_not_taken=self.not_taken, cycles=self.cycles, curve=self.curve,
+            summary=self.summary(wall_s, never))
+
+
+def _hms(seconds: float) -> str:
+    """A time of the shift as h:mm:ss (with the exact seconds when they are not whole)."""
+    whole = int(round(seconds))
+    hours, rest = divmod(whole, 3600)
+    minutes, secs = divmod(rest, 60)
+    text = f"{hours}:{minutes:02d}:{secs:02d}"
+    return text if abs(seconds - whole) < 1e-6 else f"{text} ({seconds:g} s)"

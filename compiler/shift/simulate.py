@@ -11,16 +11,23 @@ Each cycle starts from the joints' V the last one ended with, rested over the ti
 - `threshold V`: the plan in force is kept while no agent's V would pass V during the next
   cycle with it; when one would, the cycle is solved again from its state.
 
+With `min_saving` (hysteresis), a solved plan replaces the plan in force only when it saves at
+least that fraction of the kept plan's cost from this cycle's state: a near tie does not move a
+task back and forth every cycle.
+
 Whenever a cycle's allocation differs from the one before, each task that changed agent is kept
 with the comparison that moved it: its cost on the old agent had the old plan been kept from
-this state, against its cost on the new one.
+this state, against its cost on the new one; so is each node of the AND/OR graph now made by
+another alternative (a route change, compiler.shift.routes). With `cycle` or `threshold` the
+same shift is also run with `never` (the first plan kept, no solve after the first), so that
+what adapting bought is set against what it cost (`summary.never`).
 """
 
 from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from compiler.base import defaults
 from compiler.base.choices import AdaptMode
@@ -29,9 +36,18 @@ from compiler.pipeline import solve_analysis
 from compiler.shift.breaks import BreakRule
 from compiler.shift.clock import ShiftClock
 from compiler.shift.cycle import Outcome, State, Team, carry_out
-from compiler.shift.model import Shift, ShiftCycle, ShiftMove, ShiftSolver, ShiftTask
+from compiler.shift.model import (
+    Shift,
+    ShiftComparison,
+    ShiftCycle,
+    ShiftMove,
+    ShiftSolver,
+    ShiftTask,
+)
 from compiler.shift.records import ShiftRecorder
+from compiler.shift.routes import route_changes
 from compiler.solve.errors import NoFeasiblePlan
+from compiler.solve.solution import Solution
 
 CycleProgress = Callable[[int, int], None]
 """progress(cycles done, cycles asked for)"""
@@ -51,6 +67,9 @@ class ShiftRequest:
     time_limit: float | None = None
     """s per solve (default: the spec's)."""
     near_one: float = defaults.SHIFT_NEAR_ONE
+    min_saving: float = 0.0
+    """A solved plan is adopted only when it saves at least this fraction of the cost of the
+    plan in force (from the cycle's state); 0: whenever it differs."""
 
     def __post_init__(self) -> None:
         if self.cycles < 1:
@@ -59,6 +78,8 @@ class ShiftRequest:
             raise ValueError("a threshold goes with adapt 'threshold', and only with it")
         if self.threshold is not None and not 0.0 < self.threshold < 1.0:
             raise ValueError("the threshold is a V between 0 and 1")
+        if not 0.0 <= self.min_saving < 1.0:
+            raise ValueError("the least saving is a fraction from 0 up to 1 (not included)")
 
 
 @dataclass(frozen=True)
@@ -69,6 +90,10 @@ class Decision:
     kept: Outcome | None
     """The previous plan carried from this cycle's state (None for the first cycle)."""
     wall_s: float = 0.0
+    solve: Solution | None = None
+    """This cycle's solve (None: none ran); with a plan declined, not `outcome`'s."""
+    declined: Outcome | None = None
+    """The solved plan turned down for saving less than `min_saving`."""
 
 
 class _Stop(Exception):
@@ -77,9 +102,24 @@ class _Stop(Exception):
 
 def run_shift(analysis: Analysis, request: ShiftRequest,
               progress: CycleProgress | None = None) -> Shift:
-    """Simulate the shift; every cycle's allocation through the project's solve entry point."""
+    """Simulate the shift; every cycle's allocation through the project's solve entry point.
+    Adapting (`cycle`, `threshold`), the same shift with the first plan kept is run too, and
+    its cost, throughput and peaks kept beside the shift's (`summary.never`)."""
     began = time.perf_counter()
     team = Team.of(analysis)
+    recorder, first = _simulate(analysis, team, request, progress)
+    never = None
+    if request.adapt != "never" and first is not None:
+        baseline, _ = _simulate(analysis, team, replace(
+            request, adapt="never", threshold=None, min_saving=0.0), None, first)
+        never = _comparison(baseline)
+    return recorder.shift(time.perf_counter() - began, never)
+
+
+def _simulate(analysis: Analysis, team: Team, request: ShiftRequest,
+              progress: CycleProgress | None, first: Solution | None = None
+              ) -> tuple[ShiftRecorder, Solution | None]:
+    """The cycles, one after the other; `first`: the first cycle's plan, already solved."""
     clock = ShiftClock(request.takt, request.breaks)
     recorder = ShiftRecorder(analysis, team, request)
     state = team.rested()
@@ -89,7 +129,11 @@ def run_shift(analysis: Analysis, request: ShiftRequest,
         start, taken = clock.next_start()
         state = recorder.between(state, ended, start, taken)
         try:
-            decision = _decide(analysis, team, request, index, previous, state)
+            if previous is None and first is not None:
+                decision = Decision(carry_out(analysis, team, first, state), False,
+                                    "the first cycle's plan", None)
+            else:
+                decision = _decide(analysis, team, request, index, previous, state)
         except _Stop as stop:
             recorder.stop(f"cycle {index} has no feasible allocation from the team's fatigue "
                           f"at its start: {stop}")
@@ -97,13 +141,24 @@ def run_shift(analysis: Analysis, request: ShiftRequest,
         outcome = decision.outcome
         ended = start + outcome.makespan
         clock.cycle_ran(start, ended)
-        recorder.cycle(_record(team, request, index, start, decision, previous))
+        recorder.cycle(_record(analysis, team, request, index, start, decision, previous),
+                       outcome.start)
         recorder.along(outcome, start)
         state = outcome.end
         previous = outcome
+        first = first or outcome.solution
         if progress is not None:
             progress(index, request.cycles)
-    return recorder.shift(time.perf_counter() - began)
+    recorder.breaks_due(clock.due(), ended)
+    return recorder, first
+
+
+def _comparison(baseline: ShiftRecorder) -> ShiftComparison:
+    summary = baseline.summary(0.0)
+    return ShiftComparison(
+        cycles_completed=summary.cycles_completed, duration=summary.duration,
+        throughput_per_hour=summary.throughput_per_hour, cost=summary.cost,
+        peak={a: v.peak for a, v in summary.V.items()})
 
 
 def _solve(analysis: Analysis, team: Team, request: ShiftRequest, state: State
@@ -121,7 +176,8 @@ def _decide(analysis: Analysis, team: Team, request: ShiftRequest, index: int,
             previous: Outcome | None, state: State) -> Decision:
     if previous is None:
         outcome, wall = _solve(analysis, team, request, state)
-        return Decision(outcome, True, "the first cycle, solved from rest", None, wall)
+        return Decision(outcome, True, "the first cycle, solved from rest", None, wall,
+                        outcome.solution)
     kept = carry_out(analysis, team, previous.solution, state)
     if request.adapt == "never":
         return Decision(kept, False, "adapt never: the first cycle's plan", kept)
@@ -136,18 +192,46 @@ def _decide(analysis: Analysis, team: Team, request: ShiftRequest, index: int,
                             f"{peaks[top]:.3f})", kept)
         words = ", ".join(f"{a}'s to {v:.3f}" for a, v in sorted(over.items()))
         outcome, wall = _solve(analysis, team, request, state)
-        return Decision(outcome, True, f"solved again: with the plan kept V would rise over "
-                        f"{request.threshold:g} ({words})", kept, wall)
+        return _adopt(request, Decision(
+            outcome, True, f"solved again: with the plan kept V would rise over "
+            f"{request.threshold:g} ({words})", kept, wall, outcome.solution))
     outcome, wall = _solve(analysis, team, request, state)
-    return Decision(outcome, True, "solved again from the team's fatigue at the cycle's start",
-                    kept, wall)
+    return _adopt(request, Decision(
+        outcome, True, "solved again from the team's fatigue at the cycle's start", kept, wall,
+        outcome.solution))
 
 
-def _record(team: Team, request: ShiftRequest, index: int, start: float, decision: Decision,
-            previous: Outcome | None) -> ShiftCycle:
+def _adopt(request: ShiftRequest, decision: Decision) -> Decision:
+    """The solved plan, unless it differs from the plan in force and saves less than
+    `min_saving` of its cost (hysteresis): then the plan in force is kept, and the solve's
+    answer recorded as declined. A kept plan that has become infinite is always replaced."""
+    new, kept = decision.outcome, decision.kept
+    if request.min_saving <= 0 or kept is None or kept.cost is None or (
+            new.allocation == kept.allocation and new.solution.chosen == kept.solution.chosen):
+        return decision
+    saving = _saving(kept.cost, new.cost)
+    if saving is not None and saving >= request.min_saving:
+        return replace(decision, why=decision.why + f"; the plan found saves {saving:.1%} "
+                       f"(at least --min-saving {request.min_saving:.1%})")
+    words = "is infinite" if saving is None else f"saves {saving:.1%}"
+    return replace(decision, outcome=kept, declined=new, why=(
+        decision.why + f"; the plan found ({_cost(new.cost)} against {_cost(kept.cost)}) "
+        f"{words}, less than --min-saving {request.min_saving:.1%}: the plan in force kept"))
+
+
+def _saving(kept: float, new: float | None) -> float | None:
+    """The fraction of `kept` a plan costing `new` saves (None: `new` is infinite)."""
+    if new is None:
+        return None
+    return (kept - new) / kept if kept > 0 else 0.0  # nothing costs less than a free plan
+
+
+def _record(analysis: Analysis, team: Team, request: ShiftRequest, index: int, start: float,
+            decision: Decision, previous: Outcome | None) -> ShiftCycle:
     outcome, kept = decision.outcome, decision.kept
     allocation = outcome.allocation
-    changed = previous is not None and allocation != previous.allocation
+    changed = previous is not None and (allocation != previous.allocation
+                                        or outcome.solution.chosen != previous.solution.chosen)
     moves: list[ShiftMove] = []
     if changed and previous is not None and kept is not None:
         before = previous.allocation
@@ -172,11 +256,15 @@ def _record(team: Team, request: ShiftRequest, index: int, start: float, decisio
                                reason=cost.reason if cost.total is None else None))
     infinite = outcome.infinite()
     reason = "; ".join(f"{t} on {a}: {why}" for t, a, why in infinite) or None
+    routes = route_changes(analysis.graph, kept, outcome) if changed and kept else []
     why = decision.why
     if changed and kept is not None:
-        why += (f"; {len(moves)} task{'s' if len(moves) != 1 else ''} moved, the cycle costs "
-                f"{_cost(outcome.cost)} against {_cost(kept.cost)} with the plan kept")
-    solver = outcome.solution
+        what = [f"{len(moves)} task{'s' if len(moves) != 1 else ''} moved"]
+        if routes:
+            what.append(f"{len(routes)} route{'s' if len(routes) != 1 else ''} changed")
+        why += (f"; {', '.join(what)}, the cycle costs {_cost(outcome.cost)} against "
+                f"{_cost(kept.cost)} with the plan kept")
+    solver = decision.solve
     return ShiftCycle(
         index=index, start=start, end=start + outcome.makespan, makespan=outcome.makespan,
         allocation=allocation, tasks=tasks, cost=outcome.cost, reason=reason,
@@ -186,11 +274,12 @@ def _record(team: Team, request: ShiftRequest, index: int, start: float, decisio
         joints={a: [float(x) for x in v] for a, v in outcome.end.items()},
         changed=changed, solved=decision.solved, why=why,
         kept_cost=kept.cost if (kept is not None and decision.solved) else None,
-        moves=moves,
+        declined_cost=decision.declined.cost if decision.declined is not None else None,
+        moves=moves, routes=routes,
         takt_missed=request.takt is not None and outcome.makespan > request.takt + 1e-9,
         solver=ShiftSolver(status=solver.status, iterations=solver.iterations,
                            converged=solver.converged, wall_s=decision.wall_s)
-        if decision.solved else None,
+        if solver is not None else None,
     )
 
 
