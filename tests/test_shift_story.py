@@ -17,10 +17,10 @@ from typing import Any
 
 import pytest
 
+from compiler.report.shift import summary_lines
 from compiler.shift.breaks import parse_breaks
 from compiler.shift.model import Shift
 from compiler.shift.simulate import ShiftRequest, run_shift
-from compiler.shift.story import moved, summary_lines
 
 ROOT = Path(__file__).resolve().parents[1]
 FRAME = ROOT / "examples" / "aluminium_frame.asm"
@@ -103,6 +103,8 @@ def test_a_change_of_route_is_reported_with_its_cost_difference(
     # the terminal and the page say it, with the table's short form
     out = _words(done.stdout)
     assert f"cycle 2: route changed: {route['why']}" in out
+    from compiler.shift.story import moved
+
     assert "frame: join_frame_2→join_frame" in moved(Shift.model_validate(data).cycles[1])
     assert f"route changed: {route['why']}" in _page_text(page)
 
@@ -283,3 +285,18 @@ def test_a_bad_argument_is_one_clear_error(args: list[str], expected: str, cache
 def test_run_refuses_other_digits_too(cache: Path) -> None:
     done = _rolecast("run", str(FRAME), "--shift", "٣", "--headless", cache=cache)
     assert done.returncode == 2 and "digits 0-9" in done.stderr
+
+
+def test_the_clock_never_makes_the_same_break_due_again() -> None:
+    """Issue 25: at 1e-300 s the next multiple of the interval after a break rounded back to the
+    break's end, due again, 10,000 times over (exit 70). The parser now refuses such a rule; the
+    clock, given one anyway, still takes one break and moves on."""
+    from compiler.shift.breaks import BreakRule
+    from compiler.shift.clock import ShiftClock
+
+    clock = ShiftClock(None, (BreakRule("every", 1e-300, 1e-301),))
+    clock.cycle_ran(0.0, 180.0)
+    start, taken = clock.next_start()
+    assert len(taken) == 1 and start == pytest.approx(180.0)
+    [(_, due)] = clock.due()
+    assert due > taken[0].end

@@ -84,4 +84,4 @@ def _next_multiple(after: float, interval: float) -> float:
     """The first multiple of `interval` later than `after` (never `after` itself: a rounding
     that lands on it would make the same break due again, without end)."""
     when = (math.floor(after / interval) + 1) * interval
-    return when if when > after else after + interval
+    return when if when > after else max(after + interval, math.nextafter(after, math.inf))
