@@ -282,8 +282,10 @@ def test_a_bad_argument_is_one_clear_error(args: list[str], expected: str, cache
     assert "Traceback" not in done.stderr and "internal error" not in done.stderr
 
 
-def test_run_refuses_other_digits_too(cache: Path) -> None:
-    done = _rolecast("run", str(FRAME), "--shift", "٣", "--headless", cache=cache)
+def test_run_refuses_other_digits_too(cache: Path, tmp_path: Path) -> None:
+    spec = tmp_path / "frame.asm"  # where a run that went ahead would write its plan and log
+    spec.write_text(FRAME.read_text())
+    done = _rolecast("run", str(spec), "--shift", "٣", "--headless", cache=cache)
     assert done.returncode == 2 and "digits 0-9" in done.stderr
 
 
