@@ -93,3 +93,19 @@ def test_a_private_write_replaces_a_link_to_a_device_and_never_the_device(tmp_pa
     with pytest.raises(WriteError, match="it is a device"):
         write_text_atomic(zero, "{}", private=True)
     assert stat.S_ISCHR(os.lstat(zero).st_mode)
+
+
+def test_a_shift_into_a_pipe_writes_no_plot_beside_it(tmp_path: Path) -> None:
+    """`shift -o /dev/null` wrote /dev/null.html beside the device; a stream gets the file only."""
+    fifo = tmp_path / "shift.pipe"
+    os.mkfifo(fifo)
+    read: list[bytes] = []
+    reader = threading.Thread(target=lambda: read.append(fifo.read_bytes()), daemon=True)
+    reader.start()
+    done = _rolecast("shift", "examples/aluminium_frame.asm", "--cycles", "2", "-o", str(fifo),
+                     tmp=tmp_path)
+    reader.join(timeout=60)
+    assert done.returncode == 0, done.stderr
+    assert read and b'"cycles"' in read[0]
+    assert "no plot beside it" in done.stdout
+    assert sorted(p.name for p in tmp_path.iterdir() if p.name != "cache") == ["shift.pipe"]

@@ -57,6 +57,14 @@ def _kind(target: Path) -> str:
     raise WriteError(target, f"it is {what}, not a file")
 
 
+def is_stream(path: str | os.PathLike[str]) -> bool:
+    """A character device or a FIFO: written in place, and nothing is written beside it."""
+    try:
+        return _kind(Path(path)) == "stream"
+    except WriteError:
+        return False
+
+
 def check_writable(path: str | os.PathLike[str]) -> None:
     """Raise WriteError when `path` cannot be a file we create or replace (checked up front, so
     that a long compile does not end in an error it could have given at once)."""

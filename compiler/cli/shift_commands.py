@@ -132,7 +132,7 @@ def request_of(args: argparse.Namespace) -> ShiftRequest:
 
 
 def cmd_shift(args: argparse.Namespace) -> int:
-    from compiler.base.atomic import check_writable
+    from compiler.base.atomic import check_writable, is_stream
     from compiler.base.diagnostics import SpecError, render_all
     from compiler.cli.compile_commands import _analyse
     from compiler.report.progress import ProgressBar
@@ -148,11 +148,14 @@ def cmd_shift(args: argparse.Namespace) -> int:
     if args.output == STDIN:
         raise UsageError("shift writes its file with -o SHIFT.json (a file: the tables go to "
                          "standard output)")
+    # `-o /dev/null` or a pipe: the file goes there, and no plot beside it (/dev/null.html)
+    plot = args.output is not None and not is_stream(args.output)
     if args.output is not None:
         from compiler.pictures.shift_html import plot_path
 
         check_writable(args.output)
-        check_writable(plot_path(args.output))
+        if plot:
+            check_writable(plot_path(args.output))
     analysis = _analyse(args)
     with ProgressBar() as bar:
         shift = run_shift(analysis, request,
@@ -169,7 +172,11 @@ def cmd_shift(args: argparse.Namespace) -> int:
         from compiler.pictures.shift_html import plot_path, write_shift_html
 
         write_shift(shift, args.output)
-        write_shift_html(shift, plot_path(args.output))
-        console.print(f"shift written to {args.output}, its plot to {plot_path(args.output)}",
-                      highlight=False)
+        if plot:
+            write_shift_html(shift, plot_path(args.output))
+            console.print(f"shift written to {args.output}, its plot to "
+                          f"{plot_path(args.output)}", highlight=False)
+        else:
+            console.print(f"shift written to {args.output} (a device or a pipe: no plot "
+                          "beside it)", highlight=False)
     return ExitCode.INVALID if shift.summary.stopped else ExitCode.OK
