@@ -175,8 +175,8 @@ def cmd_shift(args: argparse.Namespace) -> int:
         if plot:
             write_shift_html(shift, plot_path(args.output))
             console.print(f"shift written to {args.output}, its plot to "
-                          f"{plot_path(args.output)}", highlight=False)
+                          f"{plot_path(args.output)}", highlight=False, soft_wrap=True)
         else:
             console.print(f"shift written to {args.output} (a device or a pipe: no plot "
-                          "beside it)", highlight=False)
+                          "beside it)", highlight=False, soft_wrap=True)
     return ExitCode.INVALID if shift.summary.stopped else ExitCode.OK
