@@ -415,3 +415,32 @@ def test_a_run_says_when_its_plan_is_not_the_solvers(tmp_path: Path) -> None:
     assert result.returncode == 0, result.stderr
     assert f"rolecast run: {said}" in result.stderr
     assert solver_notes(as_plan(frame_plan())) == []
+
+
+@pytest.mark.parametrize("command", ["check", "graph", "fmt", "costs", "compile", "verify",
+                                     "schema", "run", "shift", "report", "view", "map"])
+def test_every_command_helps_with_a_description_and_its_positionals(tmp_path: Path,
+                                                                    command: str) -> None:
+    """Issue 22: check, graph, fmt, costs, compile, schema and run had no description, and their
+    positional was an undocumented lower-case word."""
+    done = rolecast(command, "--help", cwd=tmp_path)
+    assert done.returncode == 0
+    head, _, rest = done.stdout.partition("\n\n")
+    assert head.startswith("usage: rolecast ")
+    description = rest.split("\n\n")[0]
+    assert description and not description.startswith(("positional", "options")), done.stdout
+    if "positional arguments:" in done.stdout:
+        block = done.stdout.split("positional arguments:\n")[1].split("\n\n")[0]
+        for line in block.splitlines():
+            if line.startswith("  ") and not line.startswith("    "):
+                name, _, words = line.strip().partition(" ")
+                assert words.strip(), f"{command}: positional {name} has no help"
+
+
+def test_a_mistyped_command_or_choice_gets_a_suggestion(tmp_path: Path) -> None:
+    done = rolecast("compil", "x.asm", cwd=tmp_path)
+    assert done.returncode == 2 and "did you mean 'compile'?" in done.stderr
+    done = rolecast("graph", "x.asm", "--format", "mermiad", cwd=tmp_path)
+    assert done.returncode == 2 and "did you mean 'mermaid'?" in done.stderr
+    done = rolecast("zzzz", cwd=tmp_path)
+    assert done.returncode == 2 and "did you mean" not in done.stderr

@@ -8,6 +8,8 @@ nothing of the pipeline.
 from __future__ import annotations
 
 import argparse
+import difflib
+import re
 import sys
 from typing import Any, NoReturn
 
@@ -89,7 +91,18 @@ class _Parser(argparse.ArgumentParser):
 
     def error(self, message: str) -> NoReturn:
         self.print_usage(sys.stderr)
-        self.exit(ExitCode.USAGE, f"rolecast: error: {message}\n")
+        self.exit(ExitCode.USAGE, f"rolecast: error: {message}{_did_you_mean(message)}\n")
+
+
+def _did_you_mean(message: str) -> str:
+    """`; did you mean 'compile'?` after argparse's refusal of a mistyped command or choice."""
+    found = re.search(r"invalid choice: '([^']*)' \(choose from (.*)\)$", message)
+    if found is None:
+        return ""
+    choices = re.findall(r"'([^']*)'|([\w-]+)", found.group(2))
+    names = [a or b for a, b in choices]
+    close = difflib.get_close_matches(found.group(1), names, n=1, cutoff=0.6)
+    return f"; did you mean '{close[0]}'?" if close else ""
 
 
 class _SubParsers(argparse._SubParsersAction):
@@ -100,6 +113,10 @@ class _SubParsers(argparse._SubParsersAction):
         parser.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
                             help="show tracebacks of internal errors")
         return parser
+
+
+def _add_spec(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("spec", metavar="SPEC", help="a .asm spec, or - for standard input")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -114,19 +131,32 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--debug", action="store_true", help="show tracebacks of internal errors")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
 
-    check = sub.add_parser("check", help="check a spec and print a summary")
-    check.add_argument("spec")
+    check = sub.add_parser(
+        "check", help="check a spec and print a summary",
+        description="Parse and check a spec and its agents' models (URDFs, the human model, "
+        "TCP frames): every error with its file, line and column, or a summary of the team, "
+        "the poses, the parts and the assembly, with each agent's tcp frame.")
+    _add_spec(check)
     _add_include_option(check)
     check.set_defaults(run=cmd_check)
 
-    graph = sub.add_parser("graph", help="print the AND/OR graph")
-    graph.add_argument("spec")
-    graph.add_argument("--format", choices=("text", "dot", "mermaid"), default="text")
+    graph = sub.add_parser(
+        "graph", help="print the AND/OR graph",
+        description="The spec's AND/OR graph: its nodes (parts and subassemblies) and "
+        "hyperarcs (the ways to make each node, with their tasks), as text, Graphviz DOT or "
+        "Mermaid.")
+    _add_spec(graph)
+    graph.add_argument("--format", choices=("text", "dot", "mermaid"), default="text",
+                       help="text (default), dot (Graphviz) or mermaid")
     _add_include_option(graph)
     graph.set_defaults(run=cmd_graph)
 
-    fmt = sub.add_parser("fmt", help="print the spec in its canonical layout")
-    fmt.add_argument("spec")
+    fmt = sub.add_parser(
+        "fmt", help="print the spec in its canonical layout",
+        description="The spec in its canonical layout (indentation, spacing, one declaration "
+        "a line; comments kept), to standard output, or checked (--check) or rewritten in "
+        "place (--write).")
+    _add_spec(fmt)
     mode = fmt.add_mutually_exclusive_group()
     mode.add_argument("--check", action="store_true", help="exit 1 if not in canonical layout")
     mode.add_argument("--write", action="store_true", help="rewrite the file in place")
@@ -142,14 +172,23 @@ def build_parser() -> argparse.ArgumentParser:
     human.add_argument("-o", "--output", help="URDF file to write (default: standard output)")
     human.set_defaults(run=cmd_model_human)
 
-    costs = sub.add_parser("costs", help="print the cost of every task for every agent")
-    costs.add_argument("spec")
+    costs = sub.add_parser(
+        "costs", help="print the cost of every task for every agent",
+        description="The paper's Table II for this spec: c(w, task) of eq. (7) for every agent "
+        "and task, with T, D and V behind each and the reason of every infinity, and Figs. 4 "
+        "and 5 as bar charts. No allocation is solved.")
+    _add_spec(costs)
     _add_compute_options(costs)
     _add_include_option(costs)
     costs.set_defaults(run=cmd_costs)
 
-    compile_ = sub.add_parser("compile", help="compile a spec into an allocation plan")
-    compile_.add_argument("spec")
+    compile_ = sub.add_parser(
+        "compile", help="compile a spec into an allocation plan",
+        description="The whole pipeline: parse, check, build the AND/OR graph, compute every "
+        "cost of eq. (7) (reachability by IK, effort by the fatigue model), and solve the "
+        "allocation and schedule (CP-SAT); writes the plan file and prints Table II, the "
+        "hyperarcs, a timeline and what the solver proved.")
+    _add_spec(compile_)
     compile_.add_argument("-o", "--output", help="plan file, `-` for standard output (default: "
                           "NAME.plan.json beside the spec; standard output for a spec from `-`)")
     compile_.add_argument("--solver", choices=SOLVERS, default=None,
@@ -172,14 +211,18 @@ def build_parser() -> argparse.ArgumentParser:
         "reachability raised, a skill added), whether the graph is the spec's. --spec SPEC "
         "recomputes those from the spec and compares.",
     )
-    verify.add_argument("plan")
+    verify.add_argument("plan", metavar="PLAN", help="a .plan.json file")
     verify.add_argument("--spec", help="recompute the team, the graph and every cost from this "
                         "spec and compare them with the plan's (uses the reachability cache)")
     _add_compute_options(verify)
     _add_include_option(verify)
     verify.set_defaults(run=cmd_verify)
 
-    schema = sub.add_parser("schema", help="print the JSON Schema of the plan file")
+    schema = sub.add_parser(
+        "schema", help="print the JSON Schema of the plan file",
+        description="The JSON Schema (draft 2020-12) of the plan file, of the shift file "
+        "(--shift) or of one line of `rolecast run --headless` (--events): the contracts other "
+        "tools read.")
     which = schema.add_mutually_exclusive_group()
     which.add_argument("--shift", action="store_true",
                        help="the shift file's schema instead (rolecast shift -o)")
@@ -187,7 +230,12 @@ def build_parser() -> argparse.ArgumentParser:
                        help="the schema of one line of `rolecast run --headless` instead")
     schema.set_defaults(run=cmd_schema)
 
-    run = sub.add_parser("run", help="execute a plan step by step in the terminal dashboard")
+    run = sub.add_parser(
+        "run", help="execute a plan step by step in the terminal dashboard",
+        description="Carry a plan out in simulated time in the terminal dashboard, the worker's "
+        "gestures simulated (or keys, with --manual), every event in an append-only run log "
+        "that --resume continues; --headless runs it to its end with no dashboard, each event "
+        "to standard output as a JSON line (docs/run.md).")
     add_run_arguments(run)
     run.set_defaults(run=cmd_run)
 

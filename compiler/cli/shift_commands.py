@@ -44,7 +44,7 @@ def add_shift_command(sub: Any, cycles: Any, positive_float: Any,
         "starts with; threshold V only when some agent's V would pass V with the plan in "
         "force; never keeps the first cycle's plan. Adapting, the same shift with the first "
         "plan kept is run too, and the trade printed: cost, throughput, each agent's peak V.")
-    shift.add_argument("spec")
+    shift.add_argument("spec", metavar="SPEC", help="a .asm spec, or - for standard input")
     shift.add_argument("--cycles", type=cycles, required=True, metavar="N",
                        help="cycles to simulate")
     shift.add_argument("--takt", metavar="T", default=None,
