@@ -11,9 +11,10 @@ import subprocess
 import sys
 from pathlib import Path
 
+import jsonschema
 from exec_fixtures import frame_plan
 
-from compiler.execution.stream import SHOWS_V, STREAM
+from compiler.execution.stream import SHOWS_V, STREAM, events_json_schema
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -36,8 +37,10 @@ def test_every_line_is_the_logs_event_with_agents_and_V(tmp_path: Path) -> None:
     agents_of = {t["name"]: t["agent"] for t in data["tasks"] if t["agent"]}
     names = {a["name"] for a in data["agents"]}
     seen = set()
+    schema = events_json_schema()
     for line, event in zip(lines, logged[1:], strict=True):
         STREAM.validate_python(line)
+        jsonschema.validate(line, schema)
         seen.add(line["type"])
         assert {k: v for k, v in line.items() if k not in ("agents", "V")} == event
         if line["type"] == "start":

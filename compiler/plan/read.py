@@ -18,6 +18,7 @@ from compiler.base.atomic import write_text_atomic
 from compiler.base.formats import FormatError, VersionedJSON
 from compiler.base.resources import robots_dir
 from compiler.base.safe_read import PLAN_LIMIT, ReadError, read_bytes
+from compiler.base.schemas import NOT_NEGATIVE, POSITIVE, UNIT, Bounds, finished
 from compiler.plan.model import FORMAT, VERSION, Plan, PlanFileError
 
 
@@ -106,7 +107,32 @@ def read_plan(path: str | Path) -> Plan:
 
 def plan_json_schema() -> dict[str, Any]:
     """The JSON Schema of a version 1 plan (`rolecast schema`)."""
-    schema = Plan.model_json_schema(by_alias=True)
-    schema["$schema"] = "https://json-schema.org/draft/2020-12/schema"
-    schema["title"] = "rolecast plan, version 1"
-    return schema
+    return finished(Plan.model_json_schema(by_alias=True), id_="urn:rolecast:plan:1",
+                    title="rolecast plan, version 1", bounds=PLAN_BOUNDS)
+
+
+PLAN_BOUNDS: Bounds = {
+    "AgentTaskCost": {"total": NOT_NEGATIVE, "complexity": NOT_NEGATIVE,
+                      "dexterity": NOT_NEGATIVE, "effort": NOT_NEGATIVE,
+                      "duration": NOT_NEGATIVE, "V": UNIT, "hands": NOT_NEGATIVE},
+    "StepCost": {"duration": NOT_NEGATIVE, "load": NOT_NEGATIVE, "force": NOT_NEGATIVE,
+                 "V": UNIT},
+    "PathPoint": {"duration": NOT_NEGATIVE},
+    "Reach": {"R": NOT_NEGATIVE, "N": {"minimum": 1}, "D": UNIT},
+    "PlanTask": {"start": NOT_NEGATIVE, "end": NOT_NEGATIVE},
+    "PlanAgent": {"capacity": POSITIVE, "recovery": NOT_NEGATIVE, "threshold": NOT_NEGATIVE},
+    "PlanJoint": {"capacity": POSITIVE, "threshold": NOT_NEGATIVE},
+    "PlanWeights": {"complexity": NOT_NEGATIVE, "dexterity": NOT_NEGATIVE,
+                    "effort": NOT_NEGATIVE},
+    "PlanBody": {"height": POSITIVE, "mass": POSITIVE},
+    "PlanHyperarc": {"cost": NOT_NEGATIVE, "subtree_cost": NOT_NEGATIVE},
+    "PlanObjective": {"cost": NOT_NEGATIVE, "makespan": NOT_NEGATIVE},
+    "PlanLevel": {"gap": NOT_NEGATIVE},
+    "PlanSolver": {"gap": NOT_NEGATIVE, "wall_s": NOT_NEGATIVE, "workers": {"minimum": 1},
+                   "seed": NOT_NEGATIVE, "time_resolution": POSITIVE,
+                   "cost_resolution": POSITIVE, "iterations": NOT_NEGATIVE},
+    "PlanPhysics": {"gravity": POSITIVE},
+    "PlanReachSettings": {"radius": POSITIVE, "samples": {"minimum": 1}, "step": POSITIVE,
+                          "seed": NOT_NEGATIVE},
+}
+"""What a valid plan's numbers are (docs/plan.md; `rolecast verify` checks the same)."""

@@ -20,6 +20,7 @@ from pydantic import Field
 
 from compiler.base.choices import AdaptMode, AgentKind, PlanStatus, SolverName
 from compiler.base.models import FileModel
+from compiler.base.schemas import NOT_NEGATIVE, POSITIVE, UNIT, Bounds, finished
 from compiler.plan.model import SpecRef
 
 FORMAT: Literal["rolecast-shift"] = "rolecast-shift"
@@ -293,7 +294,22 @@ class ShiftFileError(Exception):
 
 def shift_json_schema() -> dict[str, Any]:
     """The JSON Schema of a version 1 shift file (`rolecast schema --shift`)."""
-    schema = Shift.model_json_schema(by_alias=True)
-    schema["$schema"] = "https://json-schema.org/draft/2020-12/schema"
-    schema["title"] = "rolecast shift, version 1"
-    return schema
+    return finished(Shift.model_json_schema(by_alias=True), id_="urn:rolecast:shift:1",
+                    title="rolecast shift, version 1", bounds=SHIFT_BOUNDS)
+
+
+SHIFT_BOUNDS: Bounds = {
+    "AgentSummary": {"peak": UNIT, "mean": UNIT, "end": UNIT},
+    "ShiftAgent": {"recovery": NOT_NEGATIVE},
+    "ShiftJoint": {"capacity": POSITIVE, "threshold": NOT_NEGATIVE},
+    "ShiftBreak": {"start": NOT_NEGATIVE, "end": NOT_NEGATIVE},
+    "ShiftCycle": {"start": NOT_NEGATIVE, "end": NOT_NEGATIVE, "makespan": NOT_NEGATIVE,
+                   "cost": NOT_NEGATIVE, "V": UNIT, "V_start": UNIT, "peak": UNIT},
+    "ShiftTask": {"start": NOT_NEGATIVE, "end": NOT_NEGATIVE, "cost": NOT_NEGATIVE, "V": UNIT},
+    "ShiftMove": {"kept_V": UNIT, "new_V": UNIT},
+    "ShiftSegment": {"duration": NOT_NEGATIVE},
+    "ShiftSummary": {"duration": NOT_NEGATIVE, "throughput_per_hour": NOT_NEGATIVE,
+                     "wall_s": NOT_NEGATIVE},
+    "ShiftSettings": {"cycles": {"minimum": 1}, "takt": POSITIVE},
+}
+"""What a valid shift file's numbers are (docs/shift.md)."""
