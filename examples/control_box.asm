@@ -14,7 +14,9 @@ import "panda"
 import "worker"
 
 # A UR5 with a parallel gripper on its flange. Its joint torque limits (150 Nm for the three
-# big joints, 28 Nm for the wrist) set its endurance, joint by joint.
+# big joints, 28 Nm for the wrist) set its endurance, joint by joint: capacity C_i = rated torque
+# x 1 s, so a joint holding its rated torque reaches V = 0.63 in a second (docs/language.md,
+# Choosing capacity).
 robot ur5 {
   urdf "ur5"   # robots/ur5.urdf
   tcp tool0
