@@ -236,7 +236,7 @@ def test_a_directory_given_as_a_spec_says_so() -> None:
 @pytest.mark.parametrize(
     ("args", "expected"),
     [
-        (("check",), "rolecast: error: the following arguments are required: spec"),
+        (("check",), "rolecast: error: the following arguments are required: SPEC"),
         (("model", "human", "--height", "9"), "rolecast: error: height must be between"),
         (("verify", "no/such.plan.json"), "rolecast: error: "),
         (("graph", "--format", "svg", EXAMPLE), "rolecast: error: argument --format"),
