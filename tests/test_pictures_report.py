@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import math
+from html import unescape
 from pathlib import Path
 from typing import Any
 
@@ -65,11 +66,17 @@ def test_the_gantt_chart_is_the_plans_timeline(reports: dict[str, Any], name: st
     gantt = figures_of(page)["chart-gantt"]
     assigned = {t["name"]: t for t in plan["tasks"] if t["agent"] is not None}
     seen = {}
+    axis = gantt["layout"]["yaxis"]
+    rows = {unescape(text): value for text, value in zip(axis["ticktext"], axis["tickvals"],
+                                                         strict=True)}
+    assert list(rows) == [a["name"] for a in plan["agents"]]
     for trace in _traces(gantt, "tasks"):
         agent = trace["meta"]["agent"]
-        assert trace["y"] == [agent] * len(trace["customdata"])
-        for (task, start, end, cost, _), base, width in zip(
+        assert trace["y"] == [rows[agent]] * len(trace["customdata"])
+        for (task, start, end, cost, _, who), base, width in zip(
                 trace["customdata"], trace["base"], trace["x"], strict=True):
+            task = unescape(task)
+            assert unescape(who) == agent
             t = assigned[task]
             assert (t["agent"], t["start"], t["end"]) == (agent, start, end)
             assert cost == t["costs"][agent]["total"]
@@ -82,10 +89,13 @@ def test_the_gantt_chart_is_the_plans_timeline(reports: dict[str, Any], name: st
     marks = _traces(gantt, "gestures")[0]
     kinds = {a["name"]: a["kind"] for a in plan["agents"]}
     humans = {n for n, t in assigned.items() if kinds[t["agent"]] == "human"}
-    marked = {task for task, _ in marks["customdata"]}
+    marked = {unescape(task) for task, _ in marks["customdata"]}
     assert humans <= marked
-    for (task, _), x in zip(marks["customdata"], marks["x"], strict=True):
-        assert x == assigned[task]["end"]
+    for (task, _), x, y in zip(marks["customdata"], marks["x"], marks["y"], strict=True):
+        t = assigned[unescape(task)]
+        assert x == t["end"]
+        # Above its bar (half a bar's height from the row's middle), not on its name.
+        assert rows[t["agent"]] + 0.25 < y < rows[t["agent"]] + 0.5
 
 
 def _reach_expected(plan: dict[str, Any]) -> dict[tuple[str, str], float | None]:
@@ -110,23 +120,33 @@ def test_fig4_and_fig5_are_the_plans_D_and_V(reports: dict[str, Any], name: str)
     shown: dict[tuple[str, str], float | None] = {}
     for trace in _traces(charts["chart-fig4"], "D"):
         for pose, d in zip(trace["x"], trace["y"], strict=True):
-            shown[(pose, trace["meta"]["agent"])] = d
+            shown[(unescape(pose), trace["meta"]["agent"])] = d
     assert shown == _reach_expected(plan)
     for trace in _traces(charts["chart-fig4"], "no D"):
-        for pose, reason in trace["customdata"]:
-            assert shown[(pose, trace["meta"]["agent"])] is None and reason
+        for pose, reason, _ in trace["customdata"]:
+            assert shown[(unescape(pose), trace["meta"]["agent"])] is None and reason
     fatigue = {}
     for trace in _traces(charts["chart-fig5"], "V"):
         for task, v in zip(trace["x"], trace["y"], strict=True):
-            fatigue[(task, trace["meta"]["agent"])] = v
-    expected = {}
+            fatigue[(unescape(task), trace["meta"]["agent"])] = v
+    crossed = {}
+    for trace in _traces(charts["chart-fig5"], "no V"):
+        for (task, reason, _), y in zip(trace["customdata"], trace["y"], strict=True):
+            crossed[(unescape(task), trace["meta"]["agent"])] = unescape(reason)
+            assert y < 0.05  # a mark at the axis, not a bar
+    expected, reasons = {}, {}
     for task in plan["tasks"]:
         loaded = any(s["load"] > 0 or s["force"] > 0 for c in task["costs"].values()
                      for s in c["steps"])
         for agent, cost in task["costs"].items():
             if loaded and cost["complexity"] is not None and cost["steps"]:
-                expected[(task["name"], agent)] = cost["V"]
+                # Regression: an infinite cost was drawn as a bar of V = 0.00.
+                finite = cost["total"] is not None
+                expected[(task["name"], agent)] = cost["V"] if finite else None
+                if not finite:
+                    reasons[(task["name"], agent)] = cost["reason"]
     assert fatigue == expected and fatigue
+    assert crossed == reasons
 
 
 @pytest.mark.parametrize("name", NAMES)
@@ -138,10 +158,10 @@ def test_the_cost_terms_and_table_two_are_the_plans(reports: dict[str, Any],
     for key in ("complexity", "dexterity", "effort"):
         trace = _traces(terms, key)[0]
         for task, agent, value in zip(trace["x"][0], trace["x"][1], trace["y"], strict=True):
-            cost = costs[(task, agent.removesuffix(" ✓"))]
+            cost = costs[(unescape(task), unescape(agent.removesuffix(" ✓")))]
             assert value == (cost[key] if cost["total"] is not None else None)
     infinite = _traces(terms, "infinite")[0]
-    marked = {(t, a.removesuffix(" ✓")): r for t, a, r in infinite["customdata"]}
+    marked = {(unescape(t), unescape(a)): unescape(r) for t, a, r in infinite["customdata"]}
     assert marked == {k: c["reason"] for k, c in costs.items() if c["total"] is None}
     assert all(marked.values())
     tables = Tables()
@@ -175,7 +195,7 @@ def test_objective_status_graph_and_why(reports: dict[str, Any], name: str) -> N
     chosen = {t["meta"]["hyperarc"]: t["meta"]["chosen"] for t in _traces(graph, "hyperarc")}
     assert chosen == {h["name"]: h["chosen"] for h in plan["hyperarcs"]}
     nodes = _traces(graph, "nodes")[0]["text"]
-    assert set(nodes) == {n["name"] for n in plan["nodes"]}
+    assert {unescape(n) for n in nodes} == {n["name"] for n in plan["nodes"]}
     tables = Tables()
     tables.feed(page)
     assert [s["data-task"] for s in tables.sections if "data-task" in s] == [

@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING, Any
 
 from compiler.base.defaults import ExitCode
 from compiler.cli.common import UsageError
+from compiler.pictures.text import terminal
 
 if TYPE_CHECKING:
     from compiler.plan.model import Plan
@@ -79,30 +80,39 @@ def cmd_view(args: argparse.Namespace) -> int:
         from compiler.language.spec import require_assembly
 
         require_assembly(load_spec(target, args.include), target)  # a module has no cell
+    from compiler.pictures.localhost import PortError, bind
+
+    try:  # before the compile: a port that cannot be had is said in a second, not a minute
+        sock = bind(args.port)
+    except PortError as error:
+        raise UsageError(str(error)) from None
     from compiler.pictures.cell import load_cell
 
     try:
         cell = load_cell(target, include=args.include, workers=args.workers,
                          use_cache=not args.no_cache)
     except (PlanFileError, ModelError, FileNotFoundError) as error:
-        print(f"rolecast: error: {error}", file=sys.stderr)
+        sock.close()
+        print(f"rolecast: error: {terminal(error)}", file=sys.stderr)
         return ExitCode.INVALID
     if Path(target).suffix != ".asm":
         cell.notes[:0] = _unverified(cell.plan)
     tasks = {t.name for t in cell.plan.tasks}
     if args.task is not None and args.task not in tasks:
-        raise UsageError(f"no task {args.task!r} in the plan; its tasks: "
-                         + ", ".join(sorted(tasks)))
+        sock.close()
+        raise UsageError(f"no task {terminal(repr(args.task))} in the plan; its tasks: "
+                         + terminal(", ".join(sorted(tasks))))
     from compiler.pictures.serve import start
 
     stopping = _on_signals()  # before the URL is out: whoever reads it may stop us at once
-    server, _ = start(cell, args.port, task=args.task)
+    server, _ = start(cell, sock, task=args.task)
     port = server.get_port()
     url = f"http://127.0.0.1:{port}"
     moved = f" (port {args.port} is taken)" if port != args.port else ""
-    for note in cell.notes:
-        print(f"rolecast view: note: {note}", file=sys.stderr)
-    print(f"rolecast view: the cell of {target} at {url}{moved}; Ctrl-C stops it", flush=True)
+    for note in list(cell.plan.solver.notes) + cell.notes:
+        print(f"rolecast view: note: {terminal(note)}", file=sys.stderr)
+    print(f"rolecast view: the cell of {terminal(target)} at {url}{moved}; Ctrl-C stops it",
+          flush=True)
     if not args.no_browser:
         import webbrowser
 
@@ -167,7 +177,8 @@ def add_picture_commands(sub: Any) -> None:
     view.add_argument("target", metavar="SPEC_OR_PLAN",
                       help="a .asm spec (compiled first) or a .plan.json plan")
     view.add_argument("--port", type=_port, default=8080,
-                      help="port on 127.0.0.1 (default 8080; the next free one if taken)")
+                      help="port on 127.0.0.1 (default 8080; if it is taken, the first free "
+                      "one of the next 9; only this machine's own pages may connect)")
     view.add_argument("--no-browser", action="store_true", help="do not open a browser")
     view.add_argument("--task", help="the task shown first (default: every agent at rest)")
     _add_compute_options(view)

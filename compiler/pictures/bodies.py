@@ -24,6 +24,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
+from compiler.base.safe_read import MiB, ReadError, read_bytes
 from compiler.bodies.kinematics import AgentModel
 from compiler.bodies.urdf import ModelError
 
@@ -33,6 +34,8 @@ HUMAN_DENSITY = 1000.0
 """kg/m^3: a human segment is drawn as a cylinder of water of the segment's mass"""
 HUMAN_RADIUS = (0.02, 0.095)
 """m: the thinnest and thickest human segment drawn"""
+MESH_LIMIT = 128 * MiB
+"""A visual's mesh file (example-robot-data's largest, the Go1's trunk, is 28 MB)."""
 
 
 @dataclass
@@ -77,17 +80,27 @@ class Body:
         return out
 
 
-def _rpy_matrix(text: str | None) -> np.ndarray:
-    values = [float(v) for v in (text or "0 0 0").split()]
-    return np.asarray(pin.rpy.rpyToMatrix(*values))
+def _triple(element: ET.Element, attribute: str, default: str, where: str) -> list[float]:
+    """Three finite numbers of an attribute (`xyz`, `rpy`, `scale`), or the URDF's mistake."""
+    text = element.get(attribute) or default
+    try:
+        values = [float(v) for v in text.split()]
+    except ValueError:
+        values = []
+    if len(values) != 3 or not all(math.isfinite(v) for v in values):
+        raise ModelError(f"{where}: <{element.tag} {attribute}=\"{text}\"> is not three "
+                         "numbers")
+    return values
 
 
-def _origin(element: ET.Element | None) -> np.ndarray:
+def _origin(element: ET.Element | None, where: str = "a joint") -> np.ndarray:
+    """An `<origin>` as a 4x4 matrix. pinocchio reads the joints' origins (a bad one fails at
+    `check`); only the view reads the visuals', so a bad one of those is said here."""
     matrix = np.eye(4)
     if element is None:
         return matrix
-    matrix[:3, :3] = _rpy_matrix(element.get("rpy"))
-    matrix[:3, 3] = [float(v) for v in (element.get("xyz") or "0 0 0").split()]
+    matrix[:3, :3] = np.asarray(pin.rpy.rpyToMatrix(*_triple(element, "rpy", "0 0 0", where)))
+    matrix[:3, 3] = _triple(element, "xyz", "0 0 0", where)
     return matrix
 
 
@@ -149,8 +162,8 @@ def _visuals(link: ET.Element, folder: Path | None,
         geometry = visual.find("geometry")
         if geometry is None or len(geometry) == 0:
             continue
-        shape, origin = geometry[0], _origin(visual.find("origin"))
         where = f"link {link.get('name')}"
+        shape, origin = geometry[0], _origin(visual.find("origin"), f"{where}'s visual")
         if shape.tag == "box":
             size = _numbers(shape, "size", 3, where)
             parts.append(_placed(trimesh.creation.box(extents=size), origin))
@@ -164,35 +177,71 @@ def _visuals(link: ET.Element, folder: Path | None,
             parts.append(_placed(trimesh.creation.icosphere(subdivisions=2, radius=radius),
                                  origin))
         elif shape.tag == "mesh":
-            found = _mesh_file(shape.get("filename", ""), folder)
+            name = shape.get("filename", "")
+            found = _mesh_file(name, folder)
             if found is None:
-                notes.append(f"link {link.get('name')}: mesh {shape.get('filename')} not found, "
-                             "drawn from its joint frames")
+                notes.append(f"{where}: mesh {name} not found, drawn from its joint frames")
                 return None
-            import trimesh
-
-            loaded = trimesh.load(found, force="mesh")
-            scale = np.diag([*[float(v) for v in (shape.get("scale") or "1 1 1").split()], 1.0])
-            parts.append(_placed(loaded, origin @ scale))
+            scale = np.diag([*_triple(shape, "scale", "1 1 1", where), 1.0])
+            mesh = read_mesh(found, f"{where}: mesh {name}")
+            if mesh is None:
+                notes.append(f"{where}: mesh {name} holds no triangles, drawn from its joint "
+                             "frames")
+                return None
+            parts.append(_placed(mesh, origin @ scale))
     return parts or None
+
+
+def read_mesh(path: Path, where: str) -> object | None:
+    """The triangles of a visual's mesh file (STL, OBJ, PLY, COLLADA `.dae` through pycollada,
+    and whatever else trimesh reads), None when it holds none (example-robot-data's ANYmal
+    foot). The file is read as every input is, a regular file within a bound
+    (compiler.base.safe_read); one that cannot be read is the URDF's mistake, said in one line
+    (`ModelError`): a parser of a hostile or broken file may raise anything, so anything it
+    raises is that."""
+    import io
+
+    import trimesh
+
+    try:
+        data = read_bytes(path, limit=MESH_LIMIT, what="a mesh")
+    except ReadError as error:
+        raise ModelError(f"{where}: {error.reason}") from None
+    kind = path.suffix.lower().removeprefix(".")
+    try:
+        mesh = trimesh.load(io.BytesIO(data), file_type=kind, force="mesh")
+        vertices = np.asarray(getattr(mesh, "vertices"), dtype=np.float64)  # noqa: B009
+        faces = np.asarray(getattr(mesh, "faces"), dtype=np.int64)  # noqa: B009
+    except Exception as error:  # noqa: BLE001 - see the docstring
+        why = " ".join(str(error).split())[:200] or type(error).__name__
+        raise ModelError(f"{where}: cannot be read as a {kind or 'mesh'} file: {why}") from None
+    if len(faces) == 0:
+        return None
+    if (vertices.ndim != 2 or vertices.shape[1] != 3 or faces.ndim != 2 or faces.shape[1] != 3
+            or not np.all(np.isfinite(vertices)) or faces.min() < 0
+            or faces.max() >= len(vertices)):
+        raise ModelError(f"{where}: its triangles are not a mesh (a vertex that is not a "
+                         "finite point, or a face naming a vertex it does not have)")
+    return mesh
 
 
 def _mesh_file(name: str, folder: Path | None) -> Path | None:
     """A visual's mesh file: absolute, or relative to the URDF's folder (a `package://NAME/...`
-    is looked for in the URDF's folder and the folders above it)."""
+    is looked for in the URDF's folder and the folders above it). Whatever is there is found,
+    a regular file or not: `read_mesh` says what it is."""
     for prefix in ("file://",):
         name = name.removeprefix(prefix)
     if name.startswith("package://"):
         rest = Path(name.removeprefix("package://"))
         for root in ([folder, *folder.parents] if folder is not None else []):
             for candidate in (root / rest, root / Path(*rest.parts[1:])):
-                if candidate.is_file():
+                if candidate.exists():
                     return candidate
         return None
     path = Path(name)
     if not path.is_absolute() and folder is not None:
         path = folder / path
-    return path if path.is_file() else None
+    return path if path.exists() else None
 
 
 def _human_radius(link: ET.Element, length: float) -> float:

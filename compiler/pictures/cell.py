@@ -44,6 +44,12 @@ class Sphere:
     """(N,) bool"""
     best: bool
     """The TCP whose R is the agent's D at this pose (a human's better hand)."""
+    mapped: str | None = None
+    """The reachability map its D was read from: a map holds D per voxel, not which of the N
+    points were reached, so `reached` is all False and means nothing (the view draws such a
+    sphere grey and says so once)."""
+    D: float | None = None
+    """D as the reachability stage gave it (from the map, when `mapped`)."""
 
     @property
     def R(self) -> int:
@@ -127,28 +133,6 @@ def posture(cost: AgentTaskCost, agent: str, moment: Moment) -> Posture | None:
                    f"{step.skill}{where}")
 
 
-def short_terms(agent: str, cost: AgentTaskCost, assigned: bool) -> str:
-    """The same in a few words, for a label in the scene."""
-    mark = " ✓" if assigned else ""
-    if cost.total is None:
-        return f"{agent}{mark}: ∞"
-    return (f"{agent}{mark}: c {cost.total:.3f} (D {cost.dexterity or 0.0:.3f} + V "
-            f"{cost.effort or 0.0:.3f})")
-
-
-def terms_line(agent: str, cost: AgentTaskCost, assigned: bool) -> str:
-    """An agent's cost for a task in one line: total and the weighted terms of eq. (7)."""
-    mark = " (assigned)" if assigned else ""
-    if cost.total is None:
-        return f"{agent}{mark}: ∞ because {cost.reason}"
-
-    def f(value: float | None) -> str:
-        return "∞" if value is None else f"{value:.3f}"
-
-    return (f"{agent}{mark}: c = {f(cost.total)} = T {f(cost.complexity)} + D "
-            f"{f(cost.dexterity)} + V {f(cost.effort)}; V at end {cost.V:.3f}")
-
-
 # -- loading --------------------------------------------------------------------------------------
 
 
@@ -209,12 +193,48 @@ def _spheres(problems: Iterable[ReachProblem],
         if result is None:
             continue
         points = sphere_points(problem)
+        mapped = result.source.map if result.source.source == "map" else None
         for tcp, answer in result.tcps.items():
             reached = np.zeros(len(points), dtype=bool)
             reached[list(answer.reached)] = True
             out.append(Sphere(problem.pose, problem.agent, tcp, np.asarray(problem.position),
-                              points, reached, tcp == result.tcp))
+                              points, reached, tcp == result.tcp, mapped, answer.d))
     return out
+
+
+def _mapped_spheres(plan: Plan, problems: Iterable[ReachProblem]) -> list[Sphere]:
+    """The spheres of a plan whose D the plan says it read from a map (`reach_sources`): their
+    points, with no per-point answer (none exists), at the plan's own D per TCP."""
+    from compiler.reach.problem import sphere_points
+
+    stated = _plan_D(plan)
+    maps = {(s.agent, s.pose): s.map for s in plan.reach_sources if s.source == "map"}
+    out: list[Sphere] = []
+    for problem in problems:
+        found = maps.get(problem.key)
+        if found is None:
+            continue
+        points = sphere_points(problem)
+        tcps = [tcp for (agent, pose, tcp) in stated if (agent, pose) == problem.key]
+        best = max(tcps, key=lambda t: stated[(problem.agent, problem.pose, t)], default=None)
+        for tcp in tcps:
+            out.append(Sphere(problem.pose, problem.agent, tcp, np.asarray(problem.position),
+                              points, np.zeros(len(points), dtype=bool), tcp == best,
+                              found or "a map", stated[(problem.agent, problem.pose, tcp)]))
+    return out
+
+
+def mapped_note(spheres: Sequence[Sphere]) -> list[str]:
+    """One note for every sphere whose D came from a map (none when there is none)."""
+    mapped = [s for s in spheres if s.mapped is not None and s.best]
+    if not mapped:
+        return []
+    pairs = len({(s.agent, s.pose) for s in mapped})
+    files = sorted({Path(s.mapped).name for s in mapped if s.mapped})
+    return [f"D of {pairs} (agent, pose) pair{'s' if pairs != 1 else ''} was read from "
+            f"reachability map{'s' if len(files) != 1 else ''} ({', '.join(files)}): a map "
+            "keeps D per voxel, not which of a sphere's N points were reached, so those "
+            "spheres are drawn grey, their D in the task panel"]
 
 
 def _problems_from_plan(plan: Plan) -> list[ReachProblem]:
@@ -259,10 +279,26 @@ def _plan_R(plan: Plan) -> dict[tuple[str, str, str], int]:
     return out
 
 
+def _plan_D(plan: Plan) -> dict[tuple[str, str, str], float]:
+    """D as the plan states it, per (agent, pose, TCP) of a one-TCP step."""
+    out: dict[tuple[str, str, str], float] = {}
+    for task in plan.tasks:
+        for agent, cost in task.costs.items():
+            for step in cost.steps:
+                reach = step.reach
+                if step.pose and reach is not None and reach.tcp and len(reach.tcps) <= 1:
+                    out.setdefault((agent, step.pose, reach.tcp), reach.D)
+    return out
+
+
 def _compare(plan: Plan, spheres: Sequence[Sphere]) -> list[str]:
+    """Where a sphere drawn point by point counts another R than the plan states (a sphere
+    read from a map has no points to count: `mapped_note` speaks for those)."""
     stated = _plan_R(plan)
     notes = []
     for s in spheres:
+        if s.mapped is not None:
+            continue
         want = stated.get((s.agent, s.pose, s.tcp))
         if want is not None and want != s.R:
             notes.append(f"{s.agent} at {s.pose} ({s.tcp}): {s.R} points reached here, the "
@@ -282,6 +318,7 @@ def cell_from_analysis(plan: Plan, analysis: Analysis) -> Cell:
                             folder)
     spheres = _spheres(reach_problems(analysis.spec, analysis.agents), analysis.reach)
     cell = Cell(plan, bodies, spheres, f"the reachability stage of {analysis.spec.path}")
+    cell.notes.extend(mapped_note(spheres))
     cell.notes.extend(_compare(plan, spheres))
     for b in bodies.values():
         cell.notes.extend(b.notes)
@@ -296,10 +333,14 @@ def cell_from_plan(plan: Plan, *, workers: int | None = None,
 
     bodies = plan_bodies(plan)
     problems = _problems_from_plan(plan)
-    results = reachability(problems, workers=workers,
+    mapped = _mapped_spheres(plan, problems)
+    from_map = {(s.agent, s.pose) for s in mapped}
+    exact = [p for p in problems if p.key not in from_map]  # a map's D has no points to redo
+    results = reachability(exact, workers=workers,
                            cache=ReachCache() if use_cache else None)
-    spheres = _spheres(problems, results)
+    spheres = _spheres(exact, results) + mapped
     cell = Cell(plan, bodies, spheres, "reachability recomputed from the plan's own numbers")
+    cell.notes.extend(mapped_note(spheres))
     cell.notes.extend(_compare(plan, spheres))
     for b in bodies.values():
         cell.notes.extend(b.notes)
@@ -325,7 +366,11 @@ def load_cell(target: str | os.PathLike[str], *, include: Sequence[str] = (),
 
         analysis = analyse(plan.spec.path, workers=workers, use_cache=use_cache,
                            include=include)
-        return cell_from_analysis(plan, analysis)
+        if set(analysis.agents) == {a.name for a in plan.agents}:
+            return cell_from_analysis(plan, analysis)
+        # The spec's file is the plan's, its agents are not: the plan was edited since.
+        why = (f"its agents ({', '.join(a.name for a in plan.agents)}) are not those of its "
+               f"spec {plan.spec.path} ({', '.join(analysis.agents)})")
     cell = cell_from_plan(plan, workers=workers, use_cache=use_cache)
     cell.notes.insert(0, f"the reach points are recomputed from the plan's numbers: {why}")
     return cell

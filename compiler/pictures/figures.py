@@ -87,11 +87,13 @@ def reach_bars(plan: Plan) -> list[ReachBar]:
 
 @dataclass(frozen=True)
 class FatigueBar:
-    """V (eq. 6) at the end of a loaded task for one agent (Fig. 5)."""
+    """V (eq. 6) at the end of a loaded task for one agent (Fig. 5), or why there is none."""
 
     task: str
     agent: str
-    V: float
+    V: float | None
+    """None where the cost is infinite: the task is never this agent's, so no fatigue of its
+    is drawn (the plan's V there is whatever its chain got to before the reason, often 0)."""
     total: float | None
     reason: str | None
 
@@ -107,7 +109,8 @@ def fatigue_bars(plan: Plan) -> list[FatigueBar]:
         for agent, cost in task.costs.items():
             if cost.complexity is None or not cost.steps:
                 continue
-            out.append(FatigueBar(task.name, agent, cost.V, cost.total, cost.reason))
+            out.append(FatigueBar(task.name, agent, cost.V if cost.total is not None else None,
+                                  cost.total, cost.reason))
     return out
 
 

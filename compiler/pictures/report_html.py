@@ -15,7 +15,7 @@ from pathlib import Path
 
 from compiler.base.atomic import write_text_atomic
 from compiler.base.version import __version__
-from compiler.pictures import charts, figures
+from compiler.pictures import charts, figures, terms
 from compiler.pictures.graph_layout import layout
 from compiler.plan import Plan
 
@@ -126,9 +126,14 @@ def _table_two(plan: Plan) -> str:
     return _table(head, rows, "table-two")
 
 
+WHY_HEAD = ["agent", terms.T_HEAD, terms.D_HEAD, "D at its poses", terms.V_HEAD, "V at end",
+            "total", "duration (s)", "hand", "why ∞"]
+"""The columns of a task's "why this agent" table: each weighted term of eq. (7) named for
+what it is (a fully reachable pose has a dexterity term of 0), D and V beside their terms."""
+
+
 def _why(plan: Plan, comparisons: Sequence[figures.Why]) -> str:
     blocks = []
-    head = ["agent", "T", "D", "V", "total", "V at end", "duration (s)", "hand", "why ∞"]
     for w in comparisons:
         rows = []
         for c in w.choices:
@@ -137,12 +142,13 @@ def _why(plan: Plan, comparisons: Sequence[figures.Why]) -> str:
             mark = " ✓" if c.assigned else ""
             rows.append(
                 f'<tr{cls} data-agent="{_e(c.agent)}"><td>{_e(c.agent)}{mark}</td>'
-                f"{_cell(cost.complexity)}{_cell(cost.dexterity)}{_cell(cost.effort)}"
-                f"{_cell(cost.total)}<td class=\"num\">{cost.V:.3f}</td>"
+                f"{_cell(cost.complexity)}{_cell(cost.dexterity)}"
+                f'<td class="num">{_e(terms.ds_text(cost))}</td>{_cell(cost.effort)}'
+                f'<td class="num">{cost.V:.3f}</td>{_cell(cost.total)}'
                 f'<td class="num">{cost.duration:g}</td><td>{_e(cost.hand or "-")}</td>'
                 f"<td>{_e(cost.reason or '')}</td></tr>")
         blocks.append(f'<section class="why" data-task="{_e(w.task)}"><h3>{_e(w.task)}</h3>'
-                      f'<p class="verdict">{_e(w.verdict)}</p>{_table(head, rows)}</section>')
+                      f'<p class="verdict">{_e(w.verdict)}</p>{_table(WHY_HEAD, rows)}</section>')
     return "\n".join(blocks)
 
 
@@ -176,9 +182,9 @@ def report_html(plan: Plan, title: str | None = None,
         _violations(violations),
         '<h2 id="objective">Objective and solver</h2>', _solver(plan),
         '<h2 id="timeline">Timeline</h2>',
-        f"<p>Agents as rows, each task a bar from its start to its end; an hourglass marks the "
-        f"end of each of the {waits} tasks that end on a worker's gesture (a human's own task, "
-        "or a robot's hand-over), where a run waits for it.</p>",
+        f"<p>Agents as rows, each task a bar from its start to its end; an hourglass above a "
+        f"bar's end marks each of the {waits} tasks that end on a worker's gesture (a human's "
+        "own task, or a robot's hand-over), where a run waits for it.</p>",
         _chart(charts.gantt_figure(plan, bars), "chart-gantt"),
         '<h2 id="table-two">Cost of every task for every agent (the paper\'s Table II)</h2>',
         "<p>c = T + |log D| + |log(1 − V)| of eq. (7), each term weighted by the agent's β; "
@@ -187,6 +193,9 @@ def report_html(plan: Plan, title: str | None = None,
         '<h2 id="fig4">Reachability D = R/N per pose and agent (Fig. 4)</h2>',
         _chart(charts.reach_figure(plan, figures.reach_bars(plan)), "chart-fig4"),
         '<h2 id="fig5">Fatigue V per loaded task and agent (Fig. 5)</h2>',
+        "<p>V of eq. (6) at the end of each task with a load or a force; a cross where the "
+        "agent's cost is infinite (hover for the reason): the task is never that agent's, so "
+        "there is no fatigue of it to draw.</p>",
         _chart(charts.fatigue_figure(plan, figures.fatigue_bars(plan)), "chart-fig5"),
         '<h2 id="graph">AND/OR graph</h2>',
         "<p>Parts are squares, the goal is yellow; each hyperarc is a diamond where its "
@@ -194,6 +203,10 @@ def report_html(plan: Plan, title: str | None = None,
         "assignment of agents exists (hover for its tasks and costs).</p>",
         _chart(charts.graph_figure(plan, layout(plan)), "chart-graph"),
         '<h2 id="why">Why this agent</h2>',
+        "<p>Per task, every agent's cost c = T + βD·Σ|log D| + βV·|log(1 − V)| of eq. (7), "
+        "term by term (β: the agent's weights), with D at each pose of its chain and V at the "
+        "end of the task beside their terms: a pose reached from every frame has D = 1 and a "
+        "dexterity term of 0.</p>",
         _chart(charts.terms_figure(plan, comparisons), "chart-terms"),
         _why(plan, comparisons),
     ]
