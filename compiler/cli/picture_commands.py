@@ -14,8 +14,8 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from compiler.base.defaults import ExitCode
+from compiler.base.text import shown
 from compiler.cli.common import UsageError
-from compiler.pictures.text import terminal
 
 if TYPE_CHECKING:
     from compiler.plan.model import Plan
@@ -93,15 +93,15 @@ def cmd_view(args: argparse.Namespace) -> int:
                          use_cache=not args.no_cache)
     except (PlanFileError, ModelError, FileNotFoundError) as error:
         sock.close()
-        print(f"rolecast: error: {terminal(error)}", file=sys.stderr)
+        print(f"rolecast: error: {shown(str(error))}", file=sys.stderr)
         return ExitCode.INVALID
     if Path(target).suffix != ".asm":
         cell.notes[:0] = _unverified(cell.plan)
     tasks = {t.name for t in cell.plan.tasks}
     if args.task is not None and args.task not in tasks:
         sock.close()
-        raise UsageError(f"no task {terminal(repr(args.task))} in the plan; its tasks: "
-                         + terminal(", ".join(sorted(tasks))))
+        raise UsageError(f"no task {args.task!r} in the plan; its tasks: "
+                         + ", ".join(sorted(tasks)))
     from compiler.pictures.serve import start
 
     stopping = _on_signals()  # before the URL is out: whoever reads it may stop us at once
@@ -110,8 +110,8 @@ def cmd_view(args: argparse.Namespace) -> int:
     url = f"http://127.0.0.1:{port}"
     moved = f" (port {args.port} is taken)" if port != args.port else ""
     for note in list(cell.plan.solver.notes) + cell.notes:
-        print(f"rolecast view: note: {terminal(note)}", file=sys.stderr)
-    print(f"rolecast view: the cell of {terminal(target)} at {url}{moved}; Ctrl-C stops it",
+        print(f"rolecast view: note: {shown(note)}", file=sys.stderr)
+    print(f"rolecast view: the cell of {shown(target)} at {url}{moved}; Ctrl-C stops it",
           flush=True)
     if not args.no_browser:
         import webbrowser

@@ -37,7 +37,7 @@ import sys
 from collections.abc import Callable, Iterator
 from typing import TYPE_CHECKING, Any
 
-from compiler.pictures.text import terminal
+from compiler.base.text import shown
 
 if TYPE_CHECKING:
     import viser
@@ -139,7 +139,7 @@ class _OneLine(logging.Handler):
             return
         self.seen.add(kind)
         why = f": {type(error).__name__}: {error}" if error is not None else ""
-        text = terminal(" ".join(f"{record.getMessage()}{why}".split())[:200])
+        text = shown(" ".join(f"{record.getMessage()}{why}".split())[:200])
         print(f"rolecast view: note: a client's connection failed ({text}); further failures "
               "of this kind are not shown", file=sys.stderr, flush=True)
 

@@ -57,18 +57,3 @@ def plotly(text: object) -> str:
     text between them, so `&`, `<` and `>` written as entities show as themselves."""
     return html.escape(str(text), quote=False)
 
-
-def terminal(text: object) -> str:
-    """`text` for a terminal line: a control character (ESC starts the sequences that move the
-    cursor, retitle the window or write to the clipboard) or a bidirectional override is shown
-    as its escape, `\\x1b`, `\\u202e`, never sent."""
-    out = []
-    for char in str(text):
-        code = ord(char)
-        if char in _BIDI:
-            out.append(f"\\u{code:04x}")
-        elif unicodedata.category(char) == "Cc":
-            out.append(f"\\x{code:02x}" if code < 0x100 else f"\\u{code:04x}")
-        else:
-            out.append(char)
-    return "".join(out)
