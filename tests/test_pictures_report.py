@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Iterator
 from html import unescape
 from pathlib import Path
 from typing import Any
@@ -249,3 +250,140 @@ def test_a_real_browser_shows_the_report_offline(reports: dict[str, Any],
     assert shown.outside() == []  # nothing asked of the network
     assert non_blank(shown.png)
     assert bars == sum(1 for t in plan["tasks"] if t["agent"] is not None)
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_the_why_tables_name_the_terms_and_show_D_and_V(reports: dict[str, Any],
+                                                       name: str) -> None:
+    """Regression: the columns said `D` and `V` over |log D| and |log(1 - V)| (a pose reached
+    from every frame read "D 0.000")."""
+    plan, page = reports[name]
+    tables = Tables()
+    tables.feed(page)
+    why = [t for t in tables.tables if cell_text(t["rows"][0]["cells"][0]) == "agent"]
+    heads = {tuple(cell_text(c) for c in t["rows"][0]["cells"]) for t in why}
+    assert heads == {("agent", "T", "βD·Σ|log D|", "D at its poses", "βV·|log(1 − V)|",
+                      "V at end", "total", "duration (s)", "hand", "why ∞")}
+    by_task = {t["name"]: t for t in sorted(plan["tasks"], key=lambda t: (
+        t["start"] is None, t["start"] or 0.0))}
+    for table, task in zip(why, by_task.values(), strict=True):
+        for row in table["rows"][1:]:
+            cost = task["costs"][row["attrs"]["data-agent"]]
+            cells = [cell_text(c) for c in row["cells"]]
+            ds = [(s["pose"], s["reach"]["D"]) for s in cost["steps"]
+                  if s["pose"] is not None and s["reach"] is not None]
+            if not ds:
+                assert cells[3] == "-"
+            elif len({p for p, _ in ds}) == 1:
+                assert cells[3] == f"{ds[0][1]:.2f}"
+            else:
+                assert cells[3] == ", ".join(f"{d:.2f} at {p}" for p, d in ds)
+            assert cells[5] == f"{cost['V']:.3f}"
+            for k, key in ((2, "dexterity"), (4, "effort")):
+                value = cost[key]
+                assert cells[k] == ("∞" if value is None else f"{value:.3f}")
+
+
+HOSTILE = {
+    "hold_lp": '<a href="https://evil.example/">hold</a>',
+    "operator": '<span style="font-family:evilfont" class="evil">op</span>',
+    "bench": '<img src=x onerror="window.__rolecast_pwned=1">',
+    "frame": '<b onmouseover="window.__rolecast_pwned=2">frame</b> &amp; <i>x</i>',
+}
+"""Names a plan may hold: plotly draws `<a href>` as a live link, `<span style>` styled."""
+
+
+def _strings(value: Any) -> Iterator[str]:
+    if isinstance(value, str):
+        yield value
+    elif isinstance(value, dict):
+        for key, inner in value.items():
+            if key != "meta":  # never drawn: the plan's names as they are, for tools
+                yield from _strings(inner)
+    elif isinstance(value, list):
+        for inner in value:
+            yield from _strings(inner)
+
+
+@pytest.fixture(scope="module")
+def hostile(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, str]:
+    """The paper's plan with names that are markup, consistently renamed (it verifies), and
+    its report."""
+    text = compiled("aluminium_frame").read_text()
+    for old, new in HOSTILE.items():
+        text = text.replace(json.dumps(old), json.dumps(new))
+    data = json.loads(text)
+    data["solver"]["notes"] = ['<a href="https://evil.example/">a note</a>']
+    folder = tmp_path_factory.mktemp("hostile-report")
+    plan = folder / "hostile.plan.json"
+    plan.write_text(json.dumps(data))
+    done = _rolecast("report", str(plan), "-o", str(folder / "hostile.html"))
+    assert done.returncode == 0, done.stderr
+    assert "does not verify" not in done.stdout
+    return folder / "hostile.html", (folder / "hostile.html").read_text(encoding="utf-8")
+
+
+def test_no_string_a_chart_draws_holds_a_name_s_markup(hostile: tuple[Path, str]) -> None:
+    """Every name reaches plotly escaped: text, categories, legend names, hover data, axis
+    ticks. Regression: 25 clickable links from a plan that verifies."""
+    _, page = hostile
+    figures = figures_of(page)
+    assert len(figures) == 5
+    for div, figure in figures.items():
+        for text in _strings(figure):
+            for raw in HOSTILE.values():
+                assert raw not in text, (div, text)
+            assert "<a " not in text and "<span" not in text, (div, text)
+
+
+@needs_browser
+def test_a_real_browser_shows_names_as_text_in_the_report(hostile: tuple[Path, str]) -> None:
+    from compiler.pictures.browser import Browser
+
+    path, _ = hostile
+    with Browser(width=1200, height=900) as browser:
+        shown = browser.load(path.as_uri(), ready=(
+            "document.readyState === 'complete' && "
+            "document.querySelectorAll('.plotly-graph-div .main-svg').length >= 5"))
+        found = json.loads(browser.evaluate(
+            "JSON.stringify({pwned: window.__rolecast_pwned === undefined ? null : "
+            "window.__rolecast_pwned, "
+            "links: document.querySelectorAll('.main-svg a, main a').length, "
+            "styled: document.querySelectorAll('[style*=\"evilfont\"], .evil, img[src=\"x\"]')"
+            ".length, "
+            "charts: [...document.querySelectorAll('.main-svg')].map(s => s.textContent)"
+            ".join(' '), page: document.body.textContent})"))
+    assert shown.errors == [] and shown.outside() == []
+    assert found["pwned"] is None and found["links"] == 0 and found["styled"] == 0
+    for raw in HOSTILE.values():
+        assert raw in found["page"]  # the tables and headings, as typed
+    for raw in (HOSTILE["operator"], HOSTILE["bench"], HOSTILE["frame"]):
+        assert raw in found["charts"]  # the legend, the categories, the graph's nodes
+
+
+@needs_browser
+def test_the_gantt_chart_s_hourglasses_cover_no_task_name(reports: dict[str, Any],
+                                                          tmp_path: Path) -> None:
+    """Regression: an hourglass sat at a bar's end on its row's middle line, over the task's
+    name when the name fills the bar."""
+    from compiler.pictures.browser import Browser
+
+    for name in NAMES:
+        _, page = reports[name]
+        target = tmp_path / f"{name}.html"
+        target.write_text(page, encoding="utf-8")
+        with Browser(width=1200, height=900) as browser:
+            browser.load(target.as_uri(), ready=(
+                "document.readyState === 'complete' && "
+                "document.querySelectorAll('#chart-gantt .main-svg').length >= 1"))
+            boxes = json.loads(browser.evaluate(
+                "JSON.stringify({marks: [...document.querySelectorAll("
+                "'#chart-gantt .scatterlayer .point')].map(e => e.getBoundingClientRect()), "
+                "names: [...document.querySelectorAll('#chart-gantt .barlayer text')]"
+                ".map(e => e.getBoundingClientRect())})"))
+        assert boxes["marks"] and boxes["names"], name
+        for mark in boxes["marks"]:
+            for text in boxes["names"]:
+                assert not (mark["left"] < text["right"] and text["left"] < mark["right"]
+                            and mark["top"] < text["bottom"] and text["top"] < mark["bottom"]), (
+                    name, mark, text)

@@ -25,7 +25,7 @@ from compiler.pictures.browser import Browser
 ROUTE_IMG = '<img src=x onerror="window.__rolecast_pwned=1">'
 ROUTE_FRAME = '<iframe srcdoc="<script>parent.__rolecast_pwned=2</script>"></iframe>'
 ROUTE_LINK = '<a href="https://evil.example/">hold</a>'
-ROUTE_STYLE = '<span style="font-size:90px" class="evil">op</span>'
+ROUTE_STYLE = '<span style="font-family:evilfont" class="evil">op</span>'
 ROUTE_MARKDOWN = ("[click](javascript:parent.__rolecast_pwned=3) ![x](http://evil.example/x.png)"
                   " https://evil.example/bare www.evil.example mail@evil.example")
 NO_SLASH = '<iframe srcdoc="<img src=x onerror=parent.__rolecast_pwned=9>">'
@@ -34,7 +34,7 @@ NO_SLASH = '<iframe srcdoc="<img src=x onerror=parent.__rolecast_pwned=9>">'
 HARM = ("JSON.stringify({pwned: window.__rolecast_pwned === undefined ? null : "
         "window.__rolecast_pwned, frames: document.querySelectorAll('iframe').length, "
         "planted: document.querySelectorAll('img[src=\"x\"], img[src*=\"evil\"], "
-        "a[href*=\"evil\"], a[href^=\"javascript\"], .evil, [style*=\"90px\"]').length})")
+        "a[href*=\"evil\"], a[href^=\"javascript\"], .evil, [style*=\"evilfont\"]').length})")
 
 
 def _serve(args: list[str], cwd: Path) -> Iterator[int]:

@@ -33,6 +33,9 @@ class SceneState:
     gui: dict[str, dict[str, Any]] = field(default_factory=dict)
     """uuid -> the component's props (label, value, options, content...)"""
     types: list[str] = field(default_factory=list)
+    camera: dict[str, Any] = field(default_factory=dict)
+    """The initial camera the page opens with: position, look_at, fov (the latter in radians,
+    when the server set one)."""
 
     def under(self, prefix: str) -> dict[str, Node]:
         return {name: node for name, node in self.nodes.items() if name.startswith(prefix)}
@@ -74,7 +77,13 @@ def _apply(state: SceneState, message: dict[str, Any]) -> bool:
     if kind == "ReplayDoneMessage":
         return True
     name = message.get("name")
-    if kind == "RemoveSceneNodeMessage":
+    if kind == "SetCameraPositionMessage":
+        state.camera["position"] = tuple(message["position"])
+    elif kind == "SetCameraLookAtMessage":
+        state.camera["look_at"] = tuple(message["look_at"])
+    elif kind == "SetCameraFovMessage":
+        state.camera["fov"] = float(message["fov"])
+    elif kind == "RemoveSceneNodeMessage":
         state.nodes.pop(name, None)
     elif kind == "SetPositionMessage" and name in state.nodes:
         state.nodes[name].position = tuple(message["position"])  # type: ignore[assignment]
