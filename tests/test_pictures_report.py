@@ -365,14 +365,14 @@ def test_a_real_browser_shows_names_as_text_in_the_report(hostile: tuple[Path, s
 def test_the_gantt_chart_s_hourglasses_cover_no_task_name(reports: dict[str, Any],
                                                           tmp_path: Path) -> None:
     """Regression: an hourglass sat at a bar's end on its row's middle line, over the task's
-    name when the name fills the bar."""
+    name when the name fills the bar (on a page as narrow as a laptop's half screen)."""
     from compiler.pictures.browser import Browser
 
     for name in NAMES:
         _, page = reports[name]
         target = tmp_path / f"{name}.html"
         target.write_text(page, encoding="utf-8")
-        with Browser(width=1200, height=900) as browser:
+        with Browser(width=700, height=900) as browser:
             browser.load(target.as_uri(), ready=(
                 "document.readyState === 'complete' && "
                 "document.querySelectorAll('#chart-gantt .main-svg').length >= 1"))
