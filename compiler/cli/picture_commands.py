@@ -171,9 +171,11 @@ def add_picture_commands(sub: Any) -> None:
         "view", help="show the cell in 3D in the browser (agents, poses, reach points, postures)",
         description="Serve a 3D scene of the cell on localhost: every agent's model at its "
         "base, every pose as a named frame with its reachability sphere's points (green "
-        "reached, red not), and a task selector that puts every agent in the configuration its "
-        "cost was computed at, the load at its TCP and the cost terms beside it. A spec is "
-        "compiled first (the reachability cache is used); the plan file is not written.")
+        "reached, red not, grey where D was read from a map), and a task selector that puts "
+        "every agent in the configuration its cost was computed at, the load at its TCP and the "
+        "cost terms beside it. A spec is compiled first (the reachability cache is used); the "
+        "plan file is not written. Only this machine's own pages may connect (a request must "
+        "name 127.0.0.1:PORT or localhost:PORT, a websocket come from that page).")
     view.add_argument("target", metavar="SPEC_OR_PLAN",
                       help="a .asm spec (compiled first) or a .plan.json plan")
     view.add_argument("--port", type=_port, default=8080,

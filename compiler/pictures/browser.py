@@ -137,6 +137,10 @@ class Browser:
             if "method" in message:
                 self._events.append(message)
 
+    def wait(self, seconds: float) -> None:
+        """Let the page run for `seconds`, keeping what it reports (for the next `load`)."""
+        self._pump(seconds)
+
     def evaluate(self, expression: str) -> Any:
         result = self.call("Runtime.evaluate", expression=expression, returnByValue=True,
                            awaitPromise=True)

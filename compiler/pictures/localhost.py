@@ -46,6 +46,8 @@ HOST = "127.0.0.1"
 TRIES = 10
 """How many ports from the one asked for are tried: a taken port moves the view a little, not
 to a port nobody would guess."""
+START_S = 60.0
+"""s viser is given to start serving on a bound socket (it takes about 0.1 s)."""
 PRIVILEGED = 1024
 """Below this, binding a port takes root on most systems
 (/proc/sys/net/ipv4/ip_unprivileged_port_start)."""
@@ -155,11 +157,36 @@ def quiet_bad_clients() -> None:
 
 
 def start_viser(sock: socket.socket) -> viser.ViserServer:
-    """A viser server on the socket `bind` gave, for this machine's own pages only."""
+    """A viser server on the socket `bind` gave, for this machine's own pages only.
+
+    viser's constructor waits, with no timeout, for its thread to say it serves; a thread that
+    died first (as on port 65536) left the command waiting for good, deaf to Ctrl-C. So it is
+    built in a thread of its own and waited for at most `START_S`: PortError past that."""
     import io
+    import threading
 
     import viser
 
     quiet_bad_clients()
+    built: list[viser.ViserServer] = []
+    failed: list[BaseException] = []
+
+    def build() -> None:
+        try:
+            built.append(viser.ViserServer(host=HOST, port=sock.getsockname()[1],
+                                           verbose=False))
+        except BaseException as error:  # noqa: BLE001 - handed to the command's thread
+            failed.append(error)
+
     with _serving_on(sock), contextlib.redirect_stdout(io.StringIO()):  # viser's banner
-        return viser.ViserServer(host=HOST, port=sock.getsockname()[1], verbose=False)
+        builder = threading.Thread(target=build, name="rolecast-view-start", daemon=True)
+        builder.start()
+        builder.join(START_S)
+    if failed:
+        raise failed[0]
+    if not built:
+        port = sock.getsockname()[1]
+        sock.close()
+        raise PortError(f"the view's server did not start on {HOST}:{port} within "
+                        f"{START_S:g} s")
+    return built[0]

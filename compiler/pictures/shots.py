@@ -14,6 +14,8 @@ import tempfile
 from pathlib import Path
 
 EXAMPLE = "examples/aluminium_frame.asm"
+LABELS_S = 30.0
+"""s the view is given to draw its labels before it is photographed."""
 
 
 def _port() -> int:
@@ -55,6 +57,9 @@ def main(argv: list[str]) -> int:
                              "button[aria-label=\"Close\"]').forEach(b => b.click())")
             view = browser.load(url, ready="document.body.innerText.includes('hold_lp')",
                                 settle=3.0) if not non_blank(view.png) else view
+            # The labels are drawn last, from a glyph atlas the software renderer builds
+            # slowly (measured: 5-30 s on 2 busy cores); nothing in the page says when.
+            browser.wait(LABELS_S)
             shot = browser.call("Page.captureScreenshot", format="png")
         finally:
             server.stop()
