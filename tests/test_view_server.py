@@ -185,12 +185,21 @@ def test_garbage_from_a_client_is_one_line_per_kind_never_a_traceback() -> None:
     try:
         line = process.stdout.readline() if process.stdout else ""
         assert f"http://127.0.0.1:{port}" in line, line
-        task = read_plan(plan).tasks[0].name
+        from viser_state import read_scene
+
+        selector = read_scene(port).gui_by_label("task")["uuid"]
+
+        def update(uuid: str, updates: dict[str, Any]) -> bytes:
+            return msgspec.msgpack.encode({"type": "GuiUpdateMessage", "uuid": uuid,
+                                           "updates": updates})
+
         frames: list[bytes | str] = [
             b"garbage", b"\x00" * 40, "a text frame", msgspec.msgpack.encode([1, 2]),
             msgspec.msgpack.encode({"type": "NoSuchMessage"}),
-            msgspec.msgpack.encode({"type": "GuiUpdateMessage", "uuid": "x",
-                                    "updates": {"value": task}})]
+            update("x", {"value": read_plan(plan).tasks[0].name}),
+            update(selector, {"no_such_property": 1}),  # raises inside viser's message task
+            update(selector, {"value": "no such task"}),  # the view's own callback
+            update(selector, {"value": 12345})]
         for frame in frames * 3:
             with connect(f"ws://127.0.0.1:{port}", subprotocols=_protocol(),
                          max_size=None) as client:
@@ -207,6 +216,6 @@ def test_garbage_from_a_client_is_one_line_per_kind_never_a_traceback() -> None:
     assert process.returncode == 0, err
     assert "Traceback" not in err
     notes = [n for n in err.splitlines() if "a client's connection failed" in n]
-    assert 1 <= len(notes) <= 5, err  # one per kind of failure, not one per frame
+    assert 1 <= len(notes) <= 6, err  # one per kind of failure, not one per frame
     assert len(set(notes)) == len(notes)
     assert "rolecast view: stopped" in out

@@ -136,12 +136,15 @@ class _OneLine(logging.Handler):
 
     def emit(self, record: logging.LogRecord) -> None:
         error = record.exc_info[1] if record.exc_info else None
-        kind = f"{record.getMessage()}/{type(error).__name__}"
+        # The first line says what failed ("connection handler failed", asyncio's "Task
+        # exception was never retrieved"); the rest names one task or connection of many.
+        what = record.getMessage().split("\n", 1)[0]
+        kind = f"{what}/{type(error).__name__}"
         if kind in self.seen:
             return
         self.seen.add(kind)
         why = f": {type(error).__name__}: {error}" if error is not None else ""
-        text = shown(" ".join(f"{record.getMessage()}{why}".split())[:200])
+        text = shown(" ".join(f"{what}{why}".split())[:200])
         print(f"rolecast view: note: a client's connection failed ({text}); further failures "
               "of this kind are not shown", file=sys.stderr, flush=True)
 
