@@ -203,7 +203,6 @@ class Scene:
         self.panel = gui.add_markdown(panel("<p>Choose a task: every agent takes the "
                                             "configuration its cost for it was computed at.</p>"))
         notes = list(s.notes) + self.cell.notes
-        self.notes = notes
         if notes:
             more = len(notes) - SHOWN_NOTES
             items = "".join(f"<li>{h(n)}</li>" for n in notes[:SHOWN_NOTES])
