@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from compiler.base.defaults import ExitCode
+from compiler.base.text import shown
 from compiler.cli.common import UsageError
 
 if TYPE_CHECKING:
@@ -79,30 +80,39 @@ def cmd_view(args: argparse.Namespace) -> int:
         from compiler.language.spec import require_assembly
 
         require_assembly(load_spec(target, args.include), target)  # a module has no cell
+    from compiler.pictures.localhost import PortError, bind
+
+    try:  # before the compile: a port that cannot be had is said in a second, not a minute
+        sock = bind(args.port)
+    except PortError as error:
+        raise UsageError(str(error)) from None
     from compiler.pictures.cell import load_cell
 
     try:
         cell = load_cell(target, include=args.include, workers=args.workers,
                          use_cache=not args.no_cache)
     except (PlanFileError, ModelError, FileNotFoundError) as error:
-        print(f"rolecast: error: {error}", file=sys.stderr)
+        sock.close()
+        print(f"rolecast: error: {shown(str(error))}", file=sys.stderr)
         return ExitCode.INVALID
     if Path(target).suffix != ".asm":
         cell.notes[:0] = _unverified(cell.plan)
     tasks = {t.name for t in cell.plan.tasks}
     if args.task is not None and args.task not in tasks:
+        sock.close()
         raise UsageError(f"no task {args.task!r} in the plan; its tasks: "
                          + ", ".join(sorted(tasks)))
     from compiler.pictures.serve import start
 
     stopping = _on_signals()  # before the URL is out: whoever reads it may stop us at once
-    server, _ = start(cell, args.port, task=args.task)
+    server, _ = start(cell, sock, task=args.task)
     port = server.get_port()
     url = f"http://127.0.0.1:{port}"
     moved = f" (port {args.port} is taken)" if port != args.port else ""
-    for note in cell.notes:
-        print(f"rolecast view: note: {note}", file=sys.stderr)
-    print(f"rolecast view: the cell of {target} at {url}{moved}; Ctrl-C stops it", flush=True)
+    for note in list(cell.plan.solver.notes) + cell.notes:
+        print(f"rolecast view: note: {shown(note)}", file=sys.stderr)
+    print(f"rolecast view: the cell of {shown(target)} at {url}{moved}; Ctrl-C stops it",
+          flush=True)
     if not args.no_browser:
         import webbrowser
 
@@ -161,13 +171,16 @@ def add_picture_commands(sub: Any) -> None:
         "view", help="show the cell in 3D in the browser (agents, poses, reach points, postures)",
         description="Serve a 3D scene of the cell on localhost: every agent's model at its "
         "base, every pose as a named frame with its reachability sphere's points (green "
-        "reached, red not), and a task selector that puts every agent in the configuration its "
-        "cost was computed at, the load at its TCP and the cost terms beside it. A spec is "
-        "compiled first (the reachability cache is used); the plan file is not written.")
+        "reached, red not, grey where D was read from a map), and a task selector that puts "
+        "every agent in the configuration its cost was computed at, the load at its TCP and the "
+        "cost terms beside it. A spec is compiled first (the reachability cache is used); the "
+        "plan file is not written. Only this machine's own pages may connect (a request must "
+        "name 127.0.0.1:PORT or localhost:PORT, a websocket come from that page).")
     view.add_argument("target", metavar="SPEC_OR_PLAN",
                       help="a .asm spec (compiled first) or a .plan.json plan")
     view.add_argument("--port", type=_port, default=8080,
-                      help="port on 127.0.0.1 (default 8080; the next free one if taken)")
+                      help="port on 127.0.0.1 (default 8080; if it is taken, the first free "
+                      "one of the next 9; only this machine's own pages may connect)")
     view.add_argument("--no-browser", action="store_true", help="do not open a browser")
     view.add_argument("--task", help="the task shown first (default: every agent at rest)")
     _add_compute_options(view)
