@@ -4,7 +4,8 @@ in one HTML page that opens offline, drawn with the report's plotly setup
 (compiler.pictures.report_html).
 
 Every number is the shift file's own: the V curve is its `curve`, the breaks its `breaks`, the
-bars its cycles' `cost` and `makespan`; nothing is recomputed. The summary's lines, the caveats
+bars its cycles' `cost` and `makespan`; nothing is recomputed. Every name and reason is text:
+escaped for the page's HTML (`_e`) and for plotly's strings (compiler.pictures.text.plotly). The summary's lines, the caveats
 with them, are the terminal's (compiler.shift.story).
 """
 
@@ -17,6 +18,7 @@ from compiler.base.atomic import write_text_atomic
 from compiler.base.version import __version__
 from compiler.pictures.charts import PALETTE, TEMPLATE
 from compiler.pictures.report_html import STYLE, _cell, _chart, _e, _plotly_js, _table
+from compiler.pictures.text import plotly
 from compiler.shift.model import Shift
 from compiler.shift.story import plan_words, summary_lines
 
@@ -32,11 +34,11 @@ def fatigue_over_shift(shift: Shift) -> go.Figure:
     fig = go.Figure()
     for k, (agent, points) in enumerate(shift.curve.items()):
         fig.add_trace(go.Scatter(
-            name=agent, mode="lines", x=[t / 3600.0 for t, _ in points],
+            name=plotly(agent), mode="lines", x=[t / 3600.0 for t, _ in points],
             y=[v for _, v in points], line={"color": PALETTE[k % len(PALETTE)], "width": 1.5},
-            customdata=[[t] for t, _ in points],
-            hovertemplate="t = %{customdata[0]:.0f} s<br>V = %{y:.4f}<extra>" + agent
-            + "</extra>", meta={"role": "V", "agent": agent}))
+            customdata=[[t, plotly(agent)] for t, _ in points],
+            hovertemplate="t = %{customdata[0]:.0f} s<br>V = %{y:.4f}"
+            "<extra>%{customdata[1]}</extra>", meta={"role": "V", "agent": agent}))
     for b in shift.breaks:
         fig.add_vrect(x0=b.start / 3600.0, x1=b.end / 3600.0, fillcolor="#2ca02c", opacity=0.12,
                       line_width=0, annotation_text="break", annotation_position="top left")
@@ -60,7 +62,7 @@ def cycles_figure(shift: Shift) -> go.Figure:
     fig.add_trace(go.Bar(
         name="cost", x=index, y=[c.cost for c in shift.cycles],
         marker={"color": ["#ff7f0e" if c.changed else "#1f77b4" for c in shift.cycles]},
-        customdata=[[c.why] for c in shift.cycles],
+        customdata=[[plotly(c.why)] for c in shift.cycles],
         hovertemplate="cycle %{x}: cost %{y:.3f}<br>%{customdata[0]}<extra></extra>",
         meta={"role": "cost"}), secondary_y=False)
     fig.add_trace(go.Scatter(
