@@ -5,8 +5,8 @@ in one HTML page that opens offline, drawn with the report's plotly setup
 
 Every number is the shift file's own: the V curve is its `curve`, the breaks its `breaks`, the
 bars its cycles' `cost` and `makespan`; nothing is recomputed. Every name and reason is text:
-escaped for the page's HTML (`_e`) and for plotly's strings (compiler.pictures.text.plotly). The summary's lines, the caveats
-with them, are the terminal's (compiler.shift.story).
+escaped for the page's HTML (`_e`) and for plotly's strings (compiler.pictures.text.plotly).
+The summary's lines, the caveats with them, are the terminal's (compiler.shift.story).
 """
 
 from __future__ import annotations
