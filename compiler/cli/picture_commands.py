@@ -43,11 +43,11 @@ def cmd_report(args: argparse.Namespace) -> int:
 
     violations = verify_plan(plan)
     for violation in violations[:10]:
-        print(f"{args.plan}: violation: {violation}", file=sys.stderr)
+        print(shown(f"{args.plan}: violation: {violation}"), file=sys.stderr)
     write_report(plan, output, violations=[str(v) for v in violations])
     status = "" if not violations else (
         f" (the plan does not verify: {len(violations)} violations, shown at the top)")
-    print(f"report of {args.plan} written to {output}{status}")
+    print(shown(f"report of {args.plan} written to {output}{status}"))
     return ExitCode.OK
 
 
