@@ -21,9 +21,10 @@ over those the Panda reaches (exact D > 0); and the time of one lookup.
 `reach-stage --cache DIR`: the reachability stage of that spec in one process, from the maps
 in DIR against exact (the part of a compile that maps replace).
 
-`prepare-compile`: the maps of bench/ten_poses.asm's poses into the cache folder DIR (what a
-compile from maps reads), for timing `rolecast compile` from maps against the exact compile as
-whole commands.
+`prepare-compile --cache DIR`: the maps of bench/ten_poses.asm's poses into DIR/maps/TYPE.zarr
+and DIR/ten_poses.asm, the spec naming them (a compile reads the maps its spec names and no
+other), for timing `rolecast compile DIR/ten_poses.asm` against the exact compile of
+bench/ten_poses.asm as whole commands.
 """
 
 from __future__ import annotations
@@ -47,6 +48,7 @@ from compiler.bodies.agents import load_agent_models  # noqa: E402
 from compiler.reach.map_build import ChunkTask, build_map, compute_chunk, serial_chunks  # noqa: E402
 from compiler.reach.map_file import read_map  # noqa: E402
 from compiler.reach.map_grid import Grid, rounded  # noqa: E402
+from compiler.reach.map_lookup import at_edge  # noqa: E402
 from compiler.reach.map_targets import MapTarget, around, spec_targets  # noqa: E402
 
 FRAME = ROOT / "examples" / "aluminium_frame.asm"
@@ -129,29 +131,43 @@ def agreement(args: argparse.Namespace) -> None:
                 summary = build_map(path, model, identity, grid, client, chunks=chunks)
                 reach_map = read_map(path)
             tcp = model.tcps[0]
-            for method in ("nearest", "trilinear"):
-                got = np.array([reach_map.d_at(tcp, p, method) for p in poses], dtype=float)
+            edge = np.array([at_edge(reach_map, (tcp,), p) is not None for p in poses])
+            for method in ("nearest", "trilinear", "compiled"):
+                # compiled: as a compile reads D, trilinear but exact in a cell at the reach
+                # edge (compiler.reach.map_lookup.at_edge)
+                got = np.array([reach_map.d_at(tcp, p, "trilinear" if method == "compiled"
+                                               else method) for p in poses], dtype=float)
+                if method == "compiled":
+                    got[edge] = exact[edge]
                 diff = np.abs(got - exact)
                 inside = exact > 0
                 timings = []
                 for _ in range(5):
                     t0 = time.perf_counter()
                     for p in poses:
-                        reach_map.d_at(tcp, p, method)
+                        reach_map.d_at(tcp, p, "trilinear" if method == "compiled" else method)
                     timings.append((time.perf_counter() - t0) / len(poses))
+                if method == "compiled":
+                    print(f"  {int(edge.sum())} of {len(poses)} poses at the reach edge "
+                          "(computed exactly)")
                 print(f"{resolution * 100:g} cm ({summary.voxels} voxels built), {method:9s}: "
                       f"|D - exact| mean {diff.mean():.3f} max {diff.max():.3f}; where reached "
                       f"mean {diff[inside].mean():.3f} max {diff[inside].max():.3f}; lookup "
                       f"{statistics.median(timings) * 1e6:.1f} us/pose")
 
 
+SPEC = ROOT / "bench" / "ten_poses.asm"
+MAP_NAMES = ("panda", "ur5", "worker")
+
+
 def prepare_compile(args: argparse.Namespace) -> None:
     import os
 
     env = dict(os.environ, ROLECAST_CACHE_DIR=str(args.cache))
-    subprocess.run([sys.executable, "-m", "compiler.cli", "map",
-                    str(ROOT / "bench" / "ten_poses.asm"), "--chunk", "1"], cwd=ROOT, env=env,
-                   check=True)
+    subprocess.run([sys.executable, "-m", "compiler.cli", "map", str(SPEC), "--chunk", "1",
+                    "-o", str(args.cache / "maps")], cwd=ROOT, env=env, check=True)
+    names = ", ".join(f'"maps/{name}.zarr"' for name in MAP_NAMES)
+    (args.cache / SPEC.name).write_text(SPEC.read_text() + f"\nsettings {{ map {names} }}\n")
 
 
 def reach_stage(args: argparse.Namespace) -> None:
@@ -162,11 +178,11 @@ def reach_stage(args: argparse.Namespace) -> None:
 
     os.environ["ROLECAST_CACHE_DIR"] = str(args.cache)
     from compiler.andor.load import load
-    from compiler.reach.map_catalog import agent_identities, cached_maps
+    from compiler.reach.map_catalog import spec_maps
     from compiler.reach.pool import reachability
     from compiler.reach.problem import reach_problems
 
-    loaded = load(ROOT / "bench" / "ten_poses.asm")
+    loaded = load(args.cache / SPEC.name)
     agents = load_agent_models(loaded.spec)
     problems = reach_problems(loaded.spec, agents)
     read: list[float] = []
@@ -174,9 +190,9 @@ def reach_stage(args: argparse.Namespace) -> None:
     exact: list[float] = []
     for k in range(args.repeats + 1):
         t0 = time.perf_counter()
-        maps = cached_maps(agent_identities(loaded.spec, agents))
+        maps = spec_maps(loaded.spec, agents)  # read and checked, as a compile does
         t1 = time.perf_counter()
-        reachability(problems, workers=1, maps=maps)
+        results = reachability(problems, workers=1, maps=maps)
         t2 = time.perf_counter()
         reachability(problems, workers=1)
         t3 = time.perf_counter()
@@ -184,6 +200,11 @@ def reach_stage(args: argparse.Namespace) -> None:
             read.append(t1 - t0)
             with_maps.append(t2 - t0)
             exact.append(t3 - t2)
+    sources = [r.source for r in results.values()]
+    edge = sum(1 for s in sources if s.note and s.note.startswith("at the reach edge"))
+    read_d = sum(s.source == "map" for s in sources)
+    print(f"D from the maps at {read_d}, computed exactly at the reach edge at {edge}, "
+          f"otherwise exact at {len(sources) - edge - read_d}")
     print(f"{len(problems)} (agent, pose), {len(maps)} maps: reading the maps "
           f"{statistics.median(read):.3f} s, the stage from maps (reading included) "
           f"{statistics.median(with_maps):.3f} s, exact {statistics.median(exact):.3f} s; "

@@ -21,7 +21,7 @@ from compiler.cost.builder import CostBuilder, build_costs
 from compiler.cost.table import CostTable
 from compiler.language.spec import Spec
 from compiler.reach.cache import ReachCache
-from compiler.reach.map_catalog import agent_identities, cached_maps, spec_maps
+from compiler.reach.map_catalog import spec_maps
 from compiler.reach.map_file import ReachMap
 from compiler.reach.pool import reachability
 from compiler.reach.problem import ReachResult, reach_problems
@@ -51,8 +51,8 @@ def analyse(
     """Parse, check, load the agents' models, compute reachability and the cost table.
 
     `include`: folders besides the spec's own that its imports may come from (--include). D
-    is read from the maps the spec names and, unless `use_cache` is False, from maps in the
-    cache that fit an agent (compiler.reach.map_catalog); elsewhere it is computed. `maps`
+    is read from the maps the spec names and from no other (compiler.reach.map_catalog: a
+    map in the cache never changes a compile's numbers); elsewhere it is computed. `maps`
     given: exactly these (an empty list: every D computed, as a plan without maps had it)."""
     loaded = load(path, include)
     return analyse_spec(loaded.spec, loaded.graph, workers=workers, use_cache=use_cache,
@@ -74,9 +74,7 @@ def analyse_spec(
     problems = reach_problems(spec, agents)
     cache = ReachCache() if use_cache else None
     if maps is None:
-        maps = spec_maps(spec, agents)
-        if use_cache:
-            maps = [*maps, *cached_maps(agent_identities(spec, agents))]
+        maps = spec_maps(spec, agents, cache)
 
     def reach_progress(done: int, total: int) -> None:
         if progress is not None:

@@ -21,7 +21,8 @@ from compiler.cost.analysis import analyse_spec
 from compiler.language.spec import Spec
 from compiler.layout.vary import Vary, placed
 from compiler.pipeline import solve_analysis
-from compiler.reach.map_catalog import agent_identities, cached_maps, spec_maps
+from compiler.reach.cache import ReachCache
+from compiler.reach.map_catalog import cached_maps, spec_maps
 from compiler.reach.map_file import ReachMap
 from compiler.solve.errors import NoFeasiblePlan
 
@@ -56,12 +57,14 @@ class Outcome:
 
 
 def layout_maps(spec: Spec, use_cache: bool = True) -> list[ReachMap]:
-    """The maps a compile of the spec reads: the spec's own (checked, errors at their
-    setting) and, with the cache, the cache's that fit its agents' models."""
+    """The maps a layout search reads: the spec's own (checked, errors at their setting) and,
+    with the cache, the cache's that fit its agents' models and pass their check (a compile
+    reads the spec's only: compiler.reach.map_catalog). Without any, every D is computed."""
     agents = load_agent_models(spec)
-    maps = spec_maps(spec, agents)
+    cache = ReachCache() if use_cache else None
+    maps = spec_maps(spec, agents, cache)
     if use_cache:
-        maps = [*maps, *cached_maps(agent_identities(spec, agents))]
+        maps = [*maps, *cached_maps(spec, agents, cache)]
     return maps
 
 

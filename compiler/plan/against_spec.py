@@ -7,6 +7,14 @@ spec goes through the cost stage again (the reachability cache makes that cheap)
 agent) entry of the plan is compared with the one the spec gives, within a tolerance, as are the
 team and the AND/OR graph. With accumulated fatigue a cost depends on the schedule, so the spec's
 costs are carried along the plan's own timeline before they are compared.
+
+A D the plan read from a reachability map is never taken on the map's word: the map the plan
+trusted may be the very thing that is wrong (issue 25: a map of the right identity with D = 1
+everywhere compiled to cost 1.03 for an exact 2.43, and `verify --spec` read the same map and
+said ok). Every D is computed exactly here; the plan's costs are compared with the spec's as a
+compile gives them now (with the maps the spec names, each checked when read,
+compiler.reach.map_check), and each D the plan says came from a map is compared with the exact
+D, within what interpolation leaves (MAP_TOLERANCE).
 """
 
 from __future__ import annotations
@@ -23,6 +31,12 @@ from compiler.plan.violation import Violation
 
 if TYPE_CHECKING:
     from compiler.cost.analysis import Analysis
+
+MAP_TOLERANCE = 0.1
+"""|D(plan, from a map) - D(exact)| allowed. Interpolation away from the reach edge leaves at
+most 0.06 (docs/performance.md: 200 random Panda poses at 2.5 and 5 cm; at the edge the
+compile computes D exactly, compiler.reach.map_lookup); beyond 0.1 the map is not what it
+says."""
 
 RELATIVE = 1e-6
 """Relative tolerance of a recomputed number (the plan's JSON keeps floats to 17 digits; the
@@ -119,6 +133,35 @@ def _timeline(plan: Plan, table: CostTable) -> dict[str, list[tuple[str, float, 
     return timed
 
 
+def _map_d(plan: Plan, exact: Analysis, mapped: Mapping[tuple[str, str], str]
+           ) -> tuple[list[Violation], float]:
+    """Each D of a step whose (agent, pose) the plan read from a map, against the exact D of
+    the same TCP: the violations beyond MAP_TOLERANCE and the largest difference."""
+    out: list[Violation] = []
+    seen: set[tuple[str, str, str | None]] = set()
+    largest = 0.0
+    for task in plan.tasks:
+        for agent, entry in task.costs.items():
+            for step in entry.steps:
+                key = (agent, step.pose or "")
+                reach, result = step.reach, exact.reach.get(key)
+                if key not in mapped or reach is None or result is None:
+                    continue
+                tcp = reach.tcp if reach.tcp in result.tcps else result.tcp
+                if (agent, key[1], tcp) in seen:
+                    continue
+                seen.add((agent, key[1], tcp))
+                truth = result.tcps[tcp].d
+                difference = abs(reach.D - truth)
+                largest = max(largest, difference)
+                if not difference <= MAP_TOLERANCE:
+                    out.append(Violation(
+                        "spec-reach", f"D of '{agent}' at pose '{key[1]}' ({tcp}) is "
+                        f"{reach.D:.3f} in the plan, read from map '{mapped[key]}'; computed "
+                        f"exactly it is {truth:.3f}"))
+    return out, largest
+
+
 def against_spec(plan: Plan, spec_path: str | os.PathLike[str], *,
                  include: Iterable[str | os.PathLike[str]] = (), workers: int | None = None,
                  use_cache: bool = True) -> SpecCheck:
@@ -128,16 +171,22 @@ def against_spec(plan: Plan, spec_path: str | os.PathLike[str], *,
     """
     from compiler.cost.analysis import analyse
 
-    # D as the plan had it: computed everywhere for a plan that read no map (a map the cache
-    # gained since must not change the reference), else from the maps a compile reads now.
+    # Every D computed: the reference, whatever maps the plan or the spec name.
+    exact = analyse(spec_path, workers=workers, use_cache=use_cache, include=include, maps=[])
     from_maps = [s for s in plan.reach_sources if s.source == "map"]
-    analysis = analyse(spec_path, workers=workers, use_cache=use_cache, include=include,
-                       maps=None if from_maps else [])
+    # The costs as a compile of the spec gives them now: with the maps the spec names (checked
+    # as they are read), when the plan read any.
+    analysis = analyse(spec_path, workers=workers, use_cache=use_cache, include=include) \
+        if from_maps else exact
     check = SpecCheck()
     if from_maps:
+        mapped = {(s.agent, s.pose): s.map or "?" for s in from_maps}
+        wrong, largest = _map_d(plan, exact, mapped)
+        check.violations.extend(wrong)
         check.notes.append(f"{len(from_maps)} D of the plan came from reachability maps "
-                           "(reach_sources): they are compared with the maps the spec names and "
-                           "the cache holds now")
+                           f"(reach_sources): each compared with D computed exactly (the "
+                           f"largest difference {largest:.3f}, allowed {MAP_TOLERANCE:g}), the "
+                           "costs with the maps the spec names")
     if analysis.spec.sha256 != plan.spec.sha256:
         check.notes.append(f"the plan was compiled from another text of the spec (sha256 "
                            f"{plan.spec.sha256[:12]}…, the spec is now "
