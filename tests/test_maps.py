@@ -142,14 +142,20 @@ def test_a_map_named_by_the_spec_is_read_and_the_plan_says_so(tmp_path: Path) ->
     sources = {(s["agent"], s["pose"]): s
                for s in json.loads((tmp_path / "x.plan.json").read_text())["reach_sources"]}
     assert sources[("cobot", "bench")]["source"] == "map"
-    assert sources[("cobot", "bench")]["map"] == str(tmp_path / "panda.zarr")
+    # As the spec names it (relative to its folder), never the machine's absolute path.
+    assert sources[("cobot", "bench")]["map"] == "panda.zarr"
+    assert all(str(tmp_path) not in s["map"] for s in sources.values() if s["map"])
     # Outside the tiny map, and for the worker (no map of its model), D is computed exactly.
     assert sources[("cobot", "storage_sp")]["source"] == "exact"
     assert sources[("cobot", "storage_sp")]["note"].startswith("outside the map")
     assert sources[("operator", "bench")]["note"] == "no map of this model and sampling"
 
 
-def test_a_map_in_the_cache_is_read_until_the_cache_is_cleared(tmp_path: Path) -> None:
+def test_a_map_in_the_cache_is_not_read_by_compile_and_cache_clear_forgets_it(
+        tmp_path: Path) -> None:
+    """A compile reads the maps its spec names only (issue 22: the same spec, the same numbers,
+    whatever the cache holds; tests/test_map_reproducible.py); `rolecast layout` reads the
+    cache's, and `cache clear` removes them."""
     cache = tmp_path / "cache"
     built = _rolecast("map", "panda", "--region", REGION, "--chunk", "2", "--workers", "1",
                       cache=cache)
@@ -160,15 +166,24 @@ def test_a_map_in_the_cache_is_read_until_the_cache_is_cleared(tmp_path: Path) -
                      cache=cache)
     assert done.returncode == 0, done.stderr
     sources = {(s["agent"], s["pose"]): s for s in json.loads(plan.read_text())["reach_sources"]}
-    assert sources[("cobot", "bench")]["source"] == "map"
-    cleared = _rolecast("cache", "clear", cache=cache)
-    assert "removed 1 reachability map" in cleared.stdout
-    again = _rolecast("compile", str(ROOT / "examples" / "aluminium_frame.asm"), "-o", str(plan),
-                      cache=cache)
-    assert again.returncode == 0, again.stderr
-    sources = {(s["agent"], s["pose"]): s for s in json.loads(plan.read_text())["reach_sources"]}
     assert sources[("cobot", "bench")] == {"agent": "cobot", "pose": "bench", "source": "exact",
                                           "map": None, "note": None}
+    cleared = _rolecast("cache", "clear", cache=cache)
+    assert "removed 1 reachability map" in cleared.stdout
+    assert not list((cache / "maps").glob("*.zarr"))
+
+
+def _naming_maps(example: Path, folder: Path, maps: Path) -> Path:
+    """A copy of an example whose settings name every map of `maps` (a folder of TYPE.zarr)."""
+    names = ", ".join(f'"{p.relative_to(folder)}"' for p in sorted(maps.glob("*.zarr")))
+    text = example.read_text()
+    if "\nsettings {" in text:  # a spec gives its settings once: into its own block
+        text = text.replace("\nsettings {", f"\nsettings {{\n  map {names}", 1)
+    else:
+        text += f"\nsettings {{ map {names} }}\n"
+    spec = folder / example.name
+    spec.write_text(text)
+    return spec
 
 
 def test_a_missing_map_is_an_error_at_its_setting(tmp_path: Path) -> None:
@@ -213,13 +228,15 @@ def test_a_killed_build_resumed_gives_the_same_file(tmp_path: Path) -> None:
 
 @pytest.mark.parametrize("example", EXAMPLES, ids=[p.stem for p in EXAMPLES])
 def test_compile_from_maps_gives_the_exact_allocation(example: Path, tmp_path: Path) -> None:
-    """Maps of the voxels around each example's poses only (`rolecast map SPEC` into the cache),
-    then `compile` reading them, against the exact compile: the example's golden plan, which
-    tests/test_compile_cli.py keeps equal to `compile --no-cache`."""
+    """Maps of the voxels around each example's poses only (`rolecast map SPEC -o DIR`), then
+    `compile` of the example naming them, against the exact compile: the example's golden plan,
+    which tests/test_compile_cli.py keeps equal to `compile --no-cache`."""
     cache = tmp_path / "cache"
-    built = _rolecast("map", str(example), "--chunk", "1", cache=cache)
+    built = _rolecast("map", str(example), "--chunk", "1", "-o", str(tmp_path / "maps"),
+                      cache=cache)
     assert built.returncode == 0, built.stderr
-    from_maps = _rolecast("compile", str(example), "-o", str(tmp_path / "maps.plan.json"),
+    spec = _naming_maps(example, tmp_path, tmp_path / "maps")
+    from_maps = _rolecast("compile", str(spec), "-o", str(tmp_path / "maps.plan.json"),
                           cache=cache)
     assert from_maps.returncode == 0, from_maps.stderr
     a = json.loads((tmp_path / "maps.plan.json").read_text())
@@ -230,7 +247,11 @@ def test_compile_from_maps_gives_the_exact_allocation(example: Path, tmp_path: P
         h["name"] for h in b["hyperarcs"] if h.get("chosen")]
     oriented = {p["name"] for p in a["poses"] if p.get("rpy") is not None}
     sources = a["reach_sources"]
-    assert sources and all(s["source"] == "map" for s in sources if s["pose"] not in oriented)
+    # Every D from a map but the oriented poses' and those at the reach edge, computed exactly
+    # (compiler.reach.map_lookup.at_edge: a worker cannot reach the storage behind the cobot).
+    assert any(s["source"] == "map" for s in sources)
+    assert all(s["source"] == "map" or s["note"].startswith("at the reach edge")
+               for s in sources if s["pose"] not in oriented), sources
     assert all(s["source"] == "exact" for s in b["reach_sources"])
     verified = _rolecast("verify", str(tmp_path / "maps.plan.json"), cache=cache)
     assert verified.returncode == 0, verified.stdout + verified.stderr
@@ -276,18 +297,23 @@ def test_verify_spec_of_an_exact_plan_ignores_a_map_the_cache_gained_since(
         tmp_path: Path) -> None:
     """A plan whose D were all computed is compared with D computed again, not with a map that
     came into the cache after it was compiled (review: `verify --spec` reported the map's
-    interpolated D as the plan's wrong costs). On a 4 cm grid the bench is no voxel centre, so
-    the map's D is interpolated and differs from the exact one."""
+    interpolated D as the plan's wrong costs); a plan read from a map the spec names verifies
+    against that spec, its D within what interpolation leaves of the exact D. On a 4 cm grid
+    the bench is no voxel centre, so the map's D is interpolated and differs from the exact
+    one."""
     cache = tmp_path / "cache"
     plan = tmp_path / "x.plan.json"
     example = str(ROOT / "examples" / "aluminium_frame.asm")
     done = _rolecast("compile", example, "--no-cache", "-o", str(plan), cache=cache)
     assert done.returncode == 0, done.stderr
-    built = _rolecast("map", "panda", "--region", "0.45:0.6,-0.05:0.05,0.05:0.15",
-                      "--resolution", "4cm", "--chunk", "2", "--workers", "1", cache=cache)
-    assert built.returncode == 0, built.stderr
+    for where in ([], ["-o", str(tmp_path / "panda.zarr")]):
+        built = _rolecast("map", "panda", "--region", "0.45:0.6,-0.05:0.05,0.05:0.15",
+                          "--resolution", "4cm", "--chunk", "2", "--workers", "1", *where,
+                          cache=cache)
+        assert built.returncode == 0, built.stderr
+    spec = _spec_naming(tmp_path, "panda.zarr")
     from_map = tmp_path / "from-map.plan.json"
-    again = _rolecast("compile", example, "-o", str(from_map), cache=cache)
+    again = _rolecast("compile", str(spec), "-o", str(from_map), cache=cache)
     assert again.returncode == 0, again.stderr
     assert "D from reachability maps at" in again.stdout
     mapped = {(s["agent"], s["pose"]): s for s in json.loads(from_map.read_text())["reach_sources"]}
@@ -296,9 +322,10 @@ def test_verify_spec_of_an_exact_plan_ignores_a_map_the_cache_gained_since(
     assert checked.returncode == 0, checked.stderr
     assert json.loads(from_map.read_text())["objective"] != json.loads(plan.read_text())[
         "objective"]  # the map's D is not the exact D: the comparison above could fail
-    checked = _rolecast("verify", str(from_map), "--spec", example, cache=cache)
-    assert checked.returncode == 0, checked.stderr
+    checked = _rolecast("verify", str(from_map), "--spec", str(spec), cache=cache)
+    assert checked.returncode == 0, checked.stdout + checked.stderr
     assert "D of the plan came from reachability maps" in checked.stderr
+    assert "each compared with D computed exactly" in checked.stderr
 
 
 def test_an_absurd_resolution_is_refused_not_wrapped_into_a_small_grid(tmp_path: Path) -> None:
@@ -315,21 +342,25 @@ def test_an_absurd_resolution_is_refused_not_wrapped_into_a_small_grid(tmp_path:
 def test_a_damaged_map_in_the_cache_is_passed_over(tmp_path: Path, key: str,
                                                    value: object) -> None:
     """A cache entry whose grid makes no sense is not used (as a damaged reachability entry is),
-    never a ZeroDivisionError or ValueError out of every compile (review)."""
+    never a ZeroDivisionError or ValueError out of the layout search that reads the cache's
+    maps (review)."""
+    from compiler.andor.load import load_spec
+    from compiler.bodies.agents import load_agent_models
+    from compiler.reach.map_catalog import cached_maps
+
     cache = tmp_path / "cache"
     built = _rolecast("map", "panda", "--region", REGION, "--chunk", "2", "--workers", "1",
                       cache=cache)
     assert built.returncode == 0, built.stderr
+    spec = load_spec(ROOT / "examples" / "aluminium_frame.asm")
+    loaded = load_agent_models(spec)
+    assert len(cached_maps(spec, loaded, directory=cache / "maps")) == 1
     (store,) = (cache / "maps").glob("*.zarr")
     meta = store / "zarr.json"
     data = json.loads(meta.read_text())
     data["attributes"]["rolecast_map"]["grid"][key] = value
     meta.write_text(json.dumps(data).replace('"NaN"', "NaN"))
-    plan = tmp_path / "x.plan.json"
-    done = _rolecast("compile", str(ROOT / "examples" / "aluminium_frame.asm"), "-o", str(plan),
-                     cache=cache)
-    assert done.returncode == 0, done.stderr
-    assert {s["source"] for s in json.loads(plan.read_text())["reach_sources"]} == {"exact"}
+    assert cached_maps(spec, loaded, directory=cache / "maps") == []
 
 
 @pytest.mark.parametrize(("args", "said"), [
