@@ -35,6 +35,9 @@ class Axis:
 class Vary:
     agent: str
     axes: tuple[Axis, ...]
+    own: tuple[tuple[str, float], ...] = ()
+    """The spec's own value of each varied coordinate (m, or deg for yaw): where the agent
+    stands now, which the heat map marks."""
 
     def candidates(self) -> list[dict[str, float]]:
         """Every combination of the axes' values, as {coordinate: value}."""
@@ -63,7 +66,8 @@ def parse_vary(words: list[str], spec: Spec) -> Vary:
         if any(a.name == axis.name for a in axes):
             raise VaryError(f"--vary: {axis.name} is given twice")
         axes.append(axis)
-    vary = Vary(agent, tuple(axes))
+    own = tuple((a.name, round(spec_value(spec, agent, a.name), 9) + 0.0) for a in axes)
+    vary = Vary(agent, tuple(axes), own)
     count = math.prod(len(a.values) for a in axes)
     if count > MAX_CANDIDATES:
         raise VaryError(f"--vary: {count} placements; at most {MAX_CANDIDATES:,} (a coarser "
