@@ -35,9 +35,14 @@ def test_moving_the_worker_out_of_the_bench_s_reach_makes_the_plan_infeasible(
     out = " ".join(done.stdout.split())
     assert "placing operator: 3 placements on 2 workers" in out or \
         "placing operator: 3 placements on 1 worker" in out
-    # The one feasible placement is the spec's own, with the exact compile's cost, D all read
-    # from the maps.
-    assert "│ 1 │ 1.1 │ 2.434 │ 180.0 │ 8 of 8 │" in out
+    # The one feasible placement is the spec's own, with the exact compile's cost, D read from
+    # the maps but at the worker's three storage poses, beyond their reach: a map cell at the
+    # reach edge, or beyond it, is computed exactly (compiler.reach.map_lookup.at_edge), and
+    # that is no pose a map lacks.
+    assert "│ 1 │ 1.1 │ 2.434 │ 180.0 │ 5 of 8 │" in out, done.stdout
+    assert "D computed exactly where no map answers" not in out
+    # Off a terminal, progress lines (issue 25: a long search said nothing there).
+    assert "layout: 3 of 3 placements (100 %)" in done.stderr, done.stderr
     assert "infeasible at x=1.7, x=2.3:" in out
     assert "no agent can do task 'align_cj'" in out
     assert "pose bench unreachable for operator with either hand" in out

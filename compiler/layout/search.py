@@ -19,11 +19,13 @@ from compiler.andor.graph import AndOrGraph
 from compiler.bodies.agents import load_agent_models
 from compiler.cost.analysis import analyse_spec
 from compiler.language.spec import Spec
+from compiler.layout.progress import PlacementLines, lines_wanted
 from compiler.layout.vary import Vary, placed
 from compiler.pipeline import solve_analysis
 from compiler.reach.cache import ReachCache
 from compiler.reach.map_catalog import cached_maps, spec_maps
 from compiler.reach.map_file import ReachMap
+from compiler.reach.map_lookup import EDGE_NOTE
 from compiler.solve.errors import NoFeasiblePlan
 
 if TYPE_CHECKING:
@@ -49,7 +51,10 @@ class Outcome:
     exact: int = 0
     """(agent, pose) whose D was computed (outside the maps, or oriented)"""
     outside: tuple[str, ...] = field(default_factory=tuple)
-    """why D was exact where it was, one line each"""
+    """why D was exact where no map answered, one line each"""
+    edge: int = 0
+    """(agent, pose) of `exact` whose map cell straddles the reach edge: computed exactly by
+    choice (compiler.reach.map_lookup.at_edge), not for want of a map"""
 
     @property
     def feasible(self) -> bool:
@@ -78,14 +83,17 @@ def evaluate(spec: Spec, graph: AndOrGraph, maps: Sequence[ReachMap], agent: str
     analysis = analyse_spec(moved, graph, workers=1, maps=maps)
     sources = [r.source for r in analysis.reach.values()]
     from_map = sum(s.source == "map" for s in sources)
-    outside = tuple(dict.fromkeys(s.note for s in sources if s.source == "exact" and s.note))
+    notes = [s.note for s in sources if s.source == "exact" and s.note]
+    edge = sum(note.startswith(EDGE_NOTE) for note in notes)
+    outside = tuple(dict.fromkeys(n for n in notes if not n.startswith(EDGE_NOTE)))
+    exact = len(sources) - from_map
     try:
         solution = solve_analysis(analysis, time_limit=time_limit)
     except NoFeasiblePlan as error:
         why = tuple(_explained(d.message, d.hints) for d in error.diagnostics[:MAX_REASONS])
-        return Outcome(where, None, None, None, why, from_map, len(sources) - from_map, outside)
+        return Outcome(where, None, None, None, why, from_map, exact, outside, edge)
     return Outcome(where, solution.cost, solution.makespan, solution.status, (), from_map,
-                   len(sources) - from_map, outside)
+                   exact, outside, edge)
 
 
 def _explained(message: str, hints: Sequence[str]) -> str:
@@ -97,11 +105,16 @@ LayoutProgress = Callable[[int, int], None]
 
 def search(spec: Spec, graph: AndOrGraph, vary: Vary, maps: Sequence[ReachMap],
            client: Client, *, time_limit: float | None = None,
-           progress: LayoutProgress | None = None) -> list[Outcome]:
+           progress: LayoutProgress | None = None,
+           lines: bool | None = None) -> list[Outcome]:
     """Every candidate of `vary` evaluated on the cluster behind `client`, in the candidates'
-    order (progress counts them as they finish)."""
+    order (progress counts them as they finish). `lines`: also write progress lines to
+    standard error (compiler.layout.progress); default: when standard output is no terminal,
+    where the command's bar draws nothing."""
     from distributed import as_completed
 
+    if lines if lines is not None else lines_wanted():
+        progress = _both(progress, PlacementLines())
     candidates = vary.candidates()
     shared = client.scatter([spec, graph, list(maps)], broadcast=True)
     futures = {client.submit(evaluate, shared[0], shared[1], shared[2], vary.agent, where,
@@ -115,6 +128,15 @@ def search(spec: Spec, graph: AndOrGraph, vary: Vary, maps: Sequence[ReachMap],
         if progress is not None:
             progress(len(found), len(candidates))
     return [found[k] for k in range(len(candidates))]
+
+
+def _both(first: LayoutProgress | None, second: LayoutProgress) -> LayoutProgress:
+    def both(done: int, total: int) -> None:
+        if first is not None:
+            first(done, total)
+        second(done, total)
+
+    return both
 
 
 def ranked(outcomes: Sequence[Outcome], objective: Sequence[str]) -> list[Outcome]:

@@ -31,6 +31,9 @@ from compiler.reach.problem import ReachProblem, ReachSource, in_agent_frame
 
 ORIENTED = "an oriented pose: a map holds the radial frames of eq. (2) only"
 
+EDGE_NOTE = "at the reach edge"
+"""How the note of a pose computed exactly at the reach edge starts (the plan's reach_sources)."""
+
 EDGE = 0.05
 """A corner of a pose's cell with D below this is at the reach edge or beyond it: the pose is
 computed exactly (an unreachable point is the cheapest to compute: its position alone is
@@ -81,7 +84,7 @@ def answer(problem: ReachProblem, tcps: tuple[str, ...], maps: Sequence[ReachMap
         if all(v is not None for v in values.values()):
             steep = at_edge(reach_map, tcps, centre)
             if steep is not None:
-                return ReachSource(note=f"at the reach edge in the map ({reach_map.path}): "
+                return ReachSource(note=f"{EDGE_NOTE} in the map ({reach_map.path}): "
                                    f"{steep} at {_point(centre)} in the agent's frame, "
                                    f"{reach_map.grid.resolution * 100:g} cm grid: computed "
                                    "exactly")
