@@ -97,7 +97,7 @@ def cmd_compile(args: argparse.Namespace) -> int:
         count = sum(s.source == "map" for s in plan.reach_sources)
         console.print(f"D from reachability maps at {count} of {len(plan.reach_sources)} "
                       f"(agent, pose): {', '.join(from_maps)} (interpolated; the plan's "
-                      "reach_sources; with --no-cache only the maps the spec names are read)",
+                      "reach_sources say where and why D was computed exactly)",
                       highlight=False)
     console.print("plan written to standard output" if output == STDIN else
                   f"plan written to {output}")
