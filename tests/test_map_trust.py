@@ -81,7 +81,7 @@ def test_a_map_whose_values_are_not_its_own_is_refused_at_its_setting(
     plan = tmp_path / "x.plan.json"
     done = _rolecast("compile", str(spec), "-o", str(plan), cache=tmp_path / "cache")
     assert done.returncode == 1, done.stdout + done.stderr
-    assert f"frame.asm:{line}:7: error: cannot use map 'panda.zarr' holds D " in done.stderr
+    assert f"frame.asm:{line}:7: error: cannot use map 'panda.zarr': it holds D " in done.stderr
     assert "where the exact computation gives" in done.stderr
     assert "Traceback" not in done.stderr and not plan.exists()
 
@@ -141,6 +141,6 @@ def test_layout_passes_over_a_cached_map_that_fails_its_check(tmp_path: Path) ->
     done = _rolecast("layout", str(FRAME), "--vary", "operator.base", "x=1.1", "--workers",
                      "1", cache=cache)
     assert done.returncode == 0, done.stderr
-    assert (f"rolecast: warning: map '<cache>/maps/{store.name}' holds D 1.00 for "
-            "panda_hand_tcp at its voxel centre") in done.stderr
-    assert "not used" in done.stderr and "D from 0 maps" in done.stdout
+    assert (f"rolecast: warning: map '<cache>/maps/{store.name}' not used: it holds D 1.00 "
+            "for panda_hand_tcp at its voxel centre") in done.stderr
+    assert "D from 0 maps" in done.stdout

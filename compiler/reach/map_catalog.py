@@ -85,7 +85,7 @@ def spec_maps(spec: Spec, loaded: Mapping[str, LoadedAgent],
             if wrong is None:
                 found.append(replace(reach_map, path=name))
             else:
-                errors.error(span, f"cannot use {wrong.describe(name)}",
+                errors.error(span, f"cannot use map '{name}': {wrong.reason()}",
                              "build it again: `rolecast map SPEC -o FILE`")
             continue
         same_model = [a for a, i in wanted.items()

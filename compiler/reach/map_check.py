@@ -65,11 +65,11 @@ class Disagreement:
     mapped: float
     exact: float
 
-    def describe(self, label: str) -> str:
+    def reason(self) -> str:
         where = ", ".join(f"{v:.3f}" for v in self.centre)
-        return (f"map '{label}' holds D {self.mapped:.2f} for {self.tcp} at its voxel centre "
-                f"({where}) m, where the exact computation gives {self.exact:.2f}: its values "
-                "are not what its identity and grid say (edited, or built by something else)")
+        return (f"it holds D {self.mapped:.2f} for {self.tcp} at its voxel centre ({where}) m, "
+                f"where the exact computation gives {self.exact:.2f}: its values are not what "
+                "its identity and grid say (edited, or built by something else)")
 
 
 def seed_of(reach_map: ReachMap) -> int:
@@ -164,5 +164,5 @@ def disagreement(reach_map: ReachMap, entry: LoadedAgent,
 
 def warn_refused(label: str, found: Disagreement) -> None:
     """A cached map that fails its check, said once in one line; the map is not used."""
-    warnings.warn(MapWarning(f"{found.describe(label)}; not used (`rolecast map` builds it "
-                             "again)"), stacklevel=3)
+    warnings.warn(MapWarning(f"map '{label}' not used: {found.reason()} (`rolecast map` "
+                             "builds it again)"), stacklevel=3)
