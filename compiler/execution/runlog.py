@@ -409,8 +409,8 @@ def open_run(
                           log=None, name=shown, cycles=cycles or 1)
         return RunStart(session, RunLog.nowhere(), [])
     if resume and is_stream(target):
-        raise RunLogError(f"{target} is a device or a pipe, not a log file: there is no run in "
-                          "it to resume")
+        raise RunLogError(f"{target} is a device or a pipe, not a regular file: there is no "
+                          "run in it to resume")
     if not resume or (target.is_file() and not log_in_the_way(target)):
         log = RunLog.create(target, header, overwrite=overwrite)
         notes = [f"{target} was empty (a run killed before its first line): started a new run "
