@@ -276,15 +276,16 @@ def _reach_values(plan: object, path: str = "") -> dict[str, tuple[float, int]]:
 
 
 def test_a_build_on_a_running_scheduler_is_the_same_map(tmp_path: Path) -> None:
-    """`--scheduler tcp://HOST:PORT`: the same build, on a cluster the command did not start."""
+    """`--scheduler tcp://HOST:PORT --insecure-scheduler`: the same build, on a cluster the
+    command did not start (tests/test_cluster_security.py: tls:// with certificates)."""
     from distributed import LocalCluster
 
     region = "0.5:0.55,-0.05:0.0,0.05:0.1"
     with LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
                       dashboard_address=None) as cluster:
         remote = _rolecast("map", "panda", "--region", region, "--chunk", "2", "--scheduler",
-                           cluster.scheduler_address, "-o", str(tmp_path / "remote.zarr"),
-                           cache=tmp_path)
+                           cluster.scheduler_address, "--insecure-scheduler", "-o",
+                           str(tmp_path / "remote.zarr"), cache=tmp_path)
     assert remote.returncode == 0, remote.stderr
     assert f"on 1 worker at {cluster.scheduler_address}" in remote.stdout
     local = _rolecast("map", "panda", "--region", region, "--chunk", "2", "--workers", "1",

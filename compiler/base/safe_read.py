@@ -33,6 +33,10 @@ LOG_LIMIT = 256 * MiB
 """A run log: an event is about 150 bytes, so more than a million events."""
 CACHE_LIMIT = 4 * MiB
 """A reachability cache entry (a few KB: R, N and one configuration)."""
+PEM_LIMIT = 1 * MiB
+"""A TLS certificate, key or CA bundle (a certificate is about 2 KB, a CA bundle 200 KB)."""
+MAP_META_LIMIT = 1 * MiB
+"""A reachability map's Zarr metadata file, zarr.json (about 2 KB)."""
 
 JSON_DIGITS = 64
 """The most digits an integer of a plan, a log or a cache entry may have (none needs 20)."""

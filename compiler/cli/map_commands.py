@@ -19,6 +19,7 @@ from compiler.base.defaults import ExitCode
 from compiler.cli.common import UsageError, positive_int, positive_seconds
 
 if TYPE_CHECKING:
+    from compiler.base.cluster import RemoteScheduler
     from compiler.reach.map_targets import Box, MapTarget
 
 RESOLUTION = 0.05
@@ -126,12 +127,64 @@ def _output(args: argparse.Namespace, target: MapTarget, names: list[str]) -> Pa
     return out / f"{name}.zarr"
 
 
+SCHEDULER_HELP = (
+    "a running Dask scheduler to compute on instead of a local cluster. A scheduler is code "
+    "you run: Dask's protocol carries pickles, so whoever answers at the address runs code as "
+    "you, and rolecast's tasks (and the URDFs they hold) run on its workers. tls://HOST:PORT "
+    "with --tls-ca-file, --tls-cert and --tls-key (or Dask's distributed.comm.tls config) is "
+    "taken only from a scheduler whose certificate that CA signed; plain tcp:// authenticates "
+    "nobody and needs --insecure-scheduler")
+
+
+def add_cluster_options(parser: argparse.ArgumentParser) -> None:
+    """Where the work runs: a local cluster (admitting only this run's own processes), or a
+    running scheduler and what to trust it by (compiler.base.cluster)."""
+    group = parser.add_argument_group("cluster")
+    group.add_argument("--workers", type=positive_int, default=None,
+                       help="worker processes of the local cluster (default: one per core)")
+    group.add_argument("--scheduler", default=None, metavar="tls://HOST:PORT",
+                       help=SCHEDULER_HELP)
+    group.add_argument("--tls-ca-file", default=None, metavar="FILE",
+                       help="the CA (PEM) that signed the scheduler's certificate")
+    group.add_argument("--tls-cert", default=None, metavar="FILE",
+                       help="your client certificate (PEM), the key in it or in --tls-key")
+    group.add_argument("--tls-key", default=None, metavar="FILE",
+                       help="the key (PEM) of --tls-cert")
+    group.add_argument("--insecure-scheduler", action="store_true",
+                       help="take a plain tcp:// --scheduler: whoever answers there runs code "
+                       "as you")
+
+
+def remote_scheduler(args: argparse.Namespace) -> RemoteScheduler | None:
+    """The --scheduler and its trust, or None for a local cluster; the TLS and insecure
+    flags without --scheduler are a mistake, said as one."""
+    from compiler.base.cluster import ClusterError, RemoteScheduler, check_trusted
+
+    given = [flag for flag, value in (("--tls-ca-file", args.tls_ca_file),
+                                      ("--tls-cert", args.tls_cert),
+                                      ("--tls-key", args.tls_key),
+                                      ("--insecure-scheduler", args.insecure_scheduler))
+             if value]
+    if args.scheduler is None:
+        if given:
+            raise UsageError(f"{given[0]} is for a --scheduler; none is given")
+        return None
+    remote = RemoteScheduler(args.scheduler, insecure=args.insecure_scheduler,
+                             ca_file=args.tls_ca_file, cert=args.tls_cert, key=args.tls_key)
+    try:
+        check_trusted(remote)
+    except ClusterError as error:
+        raise UsageError(str(error)) from None
+    return remote
+
+
 def cmd_map(args: argparse.Namespace) -> int:
     from compiler.base.cluster import ClusterError, dask_client, describe
     from compiler.reach.map_build import build_map
     from compiler.reach.map_file import MapError
     from compiler.report.progress import ProgressBar
 
+    scheduler = remote_scheduler(args)
     with tempfile.TemporaryDirectory(prefix="rolecast-map-") as folder:
         named, targets = _targets(args, Path(folder))
     names = [t.model.type_name for t in targets]
@@ -139,7 +192,7 @@ def cmd_map(args: argparse.Namespace) -> int:
     for path in outputs:
         path.parent.mkdir(parents=True, exist_ok=True)
     try:
-        with dask_client(args.scheduler, args.workers) as client:
+        with dask_client(scheduler, args.workers) as client:
             print(f"mapping {named} on {describe(client)}", flush=True)
             for target, path in zip(targets, outputs, strict=True):
                 label = f"map {target.model.type_name}"
@@ -189,10 +242,7 @@ def add_map_commands(sub: Any) -> None:
     map_.add_argument("--vary", nargs="+", default=None, metavar="AGENT.base COORD=FROM:TO:STEP",
                       help="for a spec: also the voxels around its poses from each of these "
                       "placements (as `rolecast layout --vary` takes them)")
-    map_.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
-                      help="a running Dask scheduler (default: a local cluster)")
-    map_.add_argument("--workers", type=positive_int, default=None,
-                      help="worker processes of the local cluster (default: one per core)")
+    add_cluster_options(map_)
     map_.add_argument("--include", action="append", default=[], metavar="DIR",
                       help="a folder the spec's imports may come from")
     map_.set_defaults(run=cmd_map)
@@ -207,6 +257,7 @@ def cmd_layout(args: argparse.Namespace) -> int:
     from compiler.layout.vary import VaryError, parse_vary
     from compiler.report.progress import ProgressBar
 
+    scheduler = remote_scheduler(args)
     if args.output is not None:
         from compiler.base.atomic import check_writable
 
@@ -220,7 +271,7 @@ def cmd_layout(args: argparse.Namespace) -> int:
     maps = layout_maps(spec, use_cache=not args.no_cache)
     out = console()
     try:
-        with dask_client(args.scheduler, args.workers) as client:
+        with dask_client(scheduler, args.workers) as client:
             count = len(vary.candidates())
             print(f"placing {vary.agent}: {count} placement{'s' if count != 1 else ''} on "
                   f"{describe(client)}, D from {len(maps)} map{'s' if len(maps) != 1 else ''}",
@@ -306,10 +357,7 @@ def add_layout_command(sub: Any) -> None:
                         help="seconds for the solver per placement (default: the spec's)")
     layout.add_argument("--no-cache", action="store_true",
                         help="read only the maps the spec names (not the cache's)")
-    layout.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
-                        help="a running Dask scheduler (default: a local cluster)")
-    layout.add_argument("--workers", type=positive_int, default=None,
-                        help="worker processes of the local cluster (default: one per core)")
+    add_cluster_options(layout)
     layout.add_argument("--include", action="append", default=[], metavar="DIR",
                         help="a folder the spec's imports may come from")
     layout.set_defaults(run=cmd_layout)
