@@ -8,10 +8,12 @@ resolution) into map targets; Dask, zarr and the pipeline are imported when a co
 from __future__ import annotations
 
 import argparse
+import contextlib
 import math
 import re
 import sys
 import tempfile
+from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -20,6 +22,7 @@ from compiler.cli.common import UsageError, positive_int, positive_seconds
 
 if TYPE_CHECKING:
     from compiler.base.cluster import RemoteScheduler
+    from compiler.reach.map_grid import Grid
     from compiler.reach.map_targets import Box, MapTarget
 
 RESOLUTION = 0.05
@@ -36,6 +39,19 @@ def length(text: str) -> float:
     value = float(match.group(1)) * {"mm": 0.001, "cm": 0.01, "m": 1.0}[match.group(2) or "m"]
     if not value > 0:
         raise argparse.ArgumentTypeError("must be more than zero")
+    return value
+
+
+MAX_CHUNK = 32
+"""The largest --chunk: 32,768 voxels, hours of one core for a Panda (a stored chunk is at
+least 8 a side; one of 100,000 a side was 1.8 PiB to lay out, an internal error)."""
+
+
+def chunk_size(text: str) -> int:
+    """`--chunk`: voxels a side of a unit of work, 1 to MAX_CHUNK."""
+    value = positive_int(text)
+    if value > MAX_CHUNK:
+        raise argparse.ArgumentTypeError(f"at most {MAX_CHUNK} (voxels a side)")
     return value
 
 
@@ -59,6 +75,36 @@ def region(text: str) -> Box:
         low.append(a)
         high.append(b)
     return (low[0], low[1], low[2]), (high[0], high[1], high[2])
+
+
+_NEGATIVE = re.compile(r"^-\.?[0-9]")
+
+
+def _take_negative_values(parser: argparse.ArgumentParser, options: tuple[str, ...]) -> None:
+    """`--region -0.4:0.8,...`: argparse takes a word starting with a minus for an option
+    unless it is a plain negative number, so the box of a region behind the agent was
+    "expected one argument". The word after one of `options` that starts like a negative
+    number is joined to it (`--region=-0.4:0.8,...`, which argparse reads as its value)
+    before this subcommand's arguments are parsed."""
+    parse = parser.parse_known_args
+
+    def joined(args: Any = None, namespace: Any = None) -> Any:
+        words = list(sys.argv[1:] if args is None else args)
+        out: list[str] = []
+        k = 0
+        while k < len(words):
+            if words[k] in options and k + 1 < len(words) and _NEGATIVE.match(words[k + 1]):
+                out.append(f"{words[k]}={words[k + 1]}")
+                k += 2
+                continue
+            if words[k] == "--":
+                out.extend(words[k:])
+                break
+            out.append(words[k])
+            k += 1
+        return parse(out, namespace)
+
+    parser.parse_known_args = joined  # type: ignore[method-assign]
 
 
 def _targets(args: argparse.Namespace, folder: Path) -> tuple[str, list[MapTarget]]:
@@ -178,10 +224,60 @@ def remote_scheduler(args: argparse.Namespace) -> RemoteScheduler | None:
     return remote
 
 
+def _lock_target(args: argparse.Namespace, target: MapTarget, path: Path) -> Path:
+    """What a build locks (compiler.base.lock): its -o store; in the cache, every map of this
+    model, sampling and resolution at once, since a build there may grow one into another."""
+    if args.output is not None:
+        return path
+    return path.with_name(f"{target.model.type_name}-{target.identity.digest}-"
+                          f"{target.grid.resolution * 1000:g}mm")
+
+
+def _reuse(args: argparse.Namespace, target: MapTarget, path: Path
+           ) -> tuple[MapTarget, Path]:
+    """What to build and where, keeping what is stored (compiler.reach.map_regrid): the store
+    of this very grid; else a stored map of this model and sampling on another grid that holds
+    every voxel needed, built on; else one grown to hold both. Only the chunks the store
+    lacks are computed then."""
+    from dataclasses import replace
+
+    from compiler.reach.map_regrid import chunks_in, covers, existing, grow, merged, same_but_grid
+
+    if args.output is not None:
+        candidates = [path]
+    else:
+        family = _lock_target(args, target, path).name
+        candidates = [path, *sorted(p for p in path.parent.glob(f"{family}-*.zarr")
+                                    if p != path)]
+    stored: list[tuple[Path, Grid]] = []
+    for candidate in candidates:
+        have = existing(candidate)
+        old = same_but_grid(have, target.identity, target.grid, target.model) \
+            if have is not None else None
+        if old is None:
+            continue
+        if old == target.grid:
+            return target, candidate
+        stored.append((candidate, old))
+    for candidate, old in stored:
+        if covers(old, target.grid):
+            return replace(target, grid=old,
+                           chunks=chunks_in(old, target.grid, target.chunks)), candidate
+    if not stored:
+        return target, path
+    candidate, old = stored[0]
+    grid = merged(old, target.grid)
+    grown = replace(target, grid=grid, chunks=chunks_in(grid, target.grid, target.chunks))
+    destination = path if args.output is not None else grown.cache_path
+    grow(candidate, destination, target.identity, old, grid, target.model)
+    return grown, destination
+
+
 def cmd_map(args: argparse.Namespace) -> int:
     from compiler.base.cluster import ClusterError, dask_client, describe
-    from compiler.reach.map_build import build_map
-    from compiler.reach.map_file import MapError
+    from compiler.base.lock import LockError, exclusive
+    from compiler.reach.map_build import build_map, storage_chunk
+    from compiler.reach.map_file import MapError, prepare_store
     from compiler.report.progress import ProgressBar
 
     scheduler = remote_scheduler(args)
@@ -191,29 +287,46 @@ def cmd_map(args: argparse.Namespace) -> int:
     outputs = [_output(args, t, names) for t in targets]
     for path in outputs:
         path.parent.mkdir(parents=True, exist_ok=True)
-    try:
-        with dask_client(scheduler, args.workers) as client:
-            print(f"mapping {named} on {describe(client)}", flush=True)
-            for target, path in zip(targets, outputs, strict=True):
-                label = f"map {target.model.type_name}"
-                with ProgressBar() as bar:
-                    def progress(done: int, total: int, voxels: int, label: str = label,
-                                 bar: Any = bar) -> None:
-                        bar(label, done, total)
 
-                    summary = build_map(path, target.model, target.identity, target.grid,
-                                        client, progress, target.chunks)
-                resumed = f", {summary.resumed} of them found built" if summary.resumed else ""
-                print(f"{label}: {summary.voxels} voxels in {summary.chunks} chunks{resumed} "
-                      f"({target.grid.resolution * 100:g} cm grid {target.grid.shape}, "
-                      f"{summary.seconds:.1f} s, {summary.rate:.1f} voxels/s) written to {path}",
-                      flush=True)
+    def waiting(path: Path) -> Callable[[str], None]:
+        return lambda who: print(f"rolecast: {path} is being built by {who}: waiting for it to "
+                                 "finish", file=sys.stderr, flush=True)
+
+    try:
+        with contextlib.ExitStack() as locks:
+            # Every store locked before any is touched, in one order: two runs never wait on
+            # each other's second lock.
+            held = {_lock_target(args, t, p): p for t, p in zip(targets, outputs, strict=True)}
+            for lock in sorted(held):
+                locks.enter_context(exclusive(lock, waiting(held[lock])))
+            plans = [_reuse(args, t, p) for t, p in zip(targets, outputs, strict=True)]
+            for target, path in plans:
+                prepare_store(path, target.identity, target.grid, target.model.type_name,
+                              target.model.source, storage_chunk(target.grid))
+            with dask_client(scheduler, args.workers) as client:
+                print(f"mapping {named} on {describe(client)}", flush=True)
+                for target, path in plans:
+                    _build(target, path, client, build_map, ProgressBar)
     except ClusterError as error:
         raise UsageError(str(error)) from None
-    except MapError as error:
+    except (MapError, LockError) as error:
         print(f"rolecast: error: {error}", file=sys.stderr)
         return ExitCode.INVALID
     return ExitCode.OK
+
+
+def _build(target: MapTarget, path: Path, client: Any, build_map: Any, bar_type: Any) -> None:
+    label = f"map {target.model.type_name}"
+    with bar_type() as bar:
+        def progress(done: int, total: int, voxels: int) -> None:
+            bar(label, done, total)
+
+        summary = build_map(path, target.model, target.identity, target.grid, client, progress,
+                            target.chunks)
+    resumed = f", {summary.resumed} of them found built" if summary.resumed else ""
+    print(f"{label}: {summary.voxels} voxels in {summary.chunks} chunks{resumed} "
+          f"({target.grid.resolution * 100:g} cm grid {target.grid.shape}, "
+          f"{summary.seconds:.1f} s, {summary.rate:.1f} voxels/s) written to {path}", flush=True)
 
 
 def add_map_commands(sub: Any) -> None:
@@ -228,12 +341,14 @@ def add_map_commands(sub: Any) -> None:
     map_.add_argument("target", metavar="AGENT_TYPE_OR_SPEC",
                       help="a shipped agent type (panda, worker) or a .asm spec")
     map_.add_argument("--region", type=region, default=None, metavar="x0:x1,y0:y1,z0:z1",
-                      help="the box to map, m, in the agent's frame (default: see above)")
+                      help="the box to map, m, in the agent's frame (default: see above); it "
+                      "may start with a minus: --region -0.4:0.8,-0.3:0.3,0:0.5")
+    _take_negative_values(map_, ("--region",))
     map_.add_argument("--resolution", type=length, default=RESOLUTION,
                       help="voxel size, e.g. 5cm (default 5cm)")
     map_.add_argument("--samples", type=positive_int, default=None,
                       help="N of eq. (2) (default: the spec's `samples` setting)")
-    map_.add_argument("--chunk", type=positive_int, default=8,
+    map_.add_argument("--chunk", type=chunk_size, default=8,
                       help="voxels along each axis of a chunk, the unit of work and of "
                       "resuming (default 8)")
     map_.add_argument("-o", "--output", default=None, metavar="FILE",

@@ -15,7 +15,8 @@ differs. Every map that fits is then checked against the exact computation at a 
 centres (compiler.reach.map_check): for a map the spec names a disagreement is an error at its
 setting as well, a map in the cache that disagrees is not used, with a one-line warning. A map
 in the cache is used where it fits and ignored where it does not (it may be of another model or
-other settings); one that cannot be read is passed over as an unreadable cache entry is.
+other settings); one that cannot be read (damaged, or a FIFO, a device, a bomb among its files:
+compiler.reach.zarr_bounded) is passed over as an unreadable cache entry is, with a warning.
 
 What a plan records of a map (`reach_sources[].map`, its `label`): the name as the spec's `map`
 setting writes it (relative to the spec's folder), or `<cache>/maps/NAME.zarr` for a map of the
@@ -26,6 +27,7 @@ machine that compiled it.
 from __future__ import annotations
 
 import shutil
+import warnings
 from collections.abc import Mapping
 from dataclasses import replace
 from pathlib import Path
@@ -35,7 +37,7 @@ from compiler.bodies.agents import LoadedAgent
 from compiler.bodies.ik_settings import LoopSettings, Tolerances
 from compiler.language.spec import Spec
 from compiler.reach.cache import ReachCache, default_directory
-from compiler.reach.map_check import Disagreement, disagreement, warn_refused
+from compiler.reach.map_check import Disagreement, MapWarning, disagreement, warn_refused
 from compiler.reach.map_file import MapError, ReachMap, mismatch, read_attributes, read_map
 from compiler.reach.map_grid import MapIdentity
 from compiler.reach.problem import in_agent_frame, reach_problems
@@ -138,8 +140,11 @@ def cached_maps(spec: Spec, loaded: Mapping[str, LoadedAgent],
             if not fits:
                 continue
             reach_map = read_map(path)
-        except (MapError, ValueError):
-            continue  # a damaged or foreign entry of the cache: not used, as a bad cache entry
+        except (MapError, ValueError) as error:
+            # A damaged entry of the cache: not used, as a bad cache entry, and said in a line.
+            warnings.warn(MapWarning(f"map '{CACHE_LABEL}/{path.name}' not used: "
+                                     f"{str(error).splitlines()[0]}"), stacklevel=2)
+            continue
         label = f"{CACHE_LABEL}/{path.name}"
         wrong = _check(reach_map, spec, loaded, fits, cache)
         if wrong is not None:

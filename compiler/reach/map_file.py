@@ -14,14 +14,19 @@ The store holds:
   built yet;
 - `x`, `y`, `z`: the voxel centres per axis, m, in the agent's frame;
 - the group's attribute `rolecast_map`: the identity (model hash, TCPs, sampling, tolerances,
-  ALGORITHM), the grid, the agent type and model, rolecast's version.
+  ALGORITHM), the grid, the agent type and model (its URDF's file name, no folder), rolecast's
+  version.
+
+A map is read (`read_attributes`, `read_map`) bounded, regular files only, through
+compiler.reach.zarr_bounded rather than zarr-python: a map may sit in a cache others can write.
 """
 
 from __future__ import annotations
 
 import math
+import shutil
 from dataclasses import dataclass
-from pathlib import Path
+from pathlib import Path, PurePath
 from typing import Any, Literal
 
 import numpy as np
@@ -89,11 +94,18 @@ class ReachMap:
         return int(np.sum(np.all(self.R >= 0, axis=0)))
 
 
+def model_name(source: str) -> str:
+    """How a map names its model: a URDF's file name, never its folder (a map is shared, and
+    the folder is someone's home); the model itself is identified by its text's sha256
+    (`identity.model_sha256`). A generated human model is named by its stature and mass."""
+    return PurePath(source).name if "/" in source or "\\" in source else source
+
+
 def attributes(identity: MapIdentity, grid: Grid, type_name: str, source: str) -> dict[str, Any]:
     return {ATTRIBUTE: {
         "format": FORMAT, "version": VERSION, "rolecast": __version__,
         "identity": identity.model_dump(mode="json"), "grid": grid.as_attributes(),
-        "agent_type": type_name, "model": source,
+        "agent_type": type_name, "model": model_name(source),
         "frame": "the agent's own frame (a robot's base link; a person's point between the "
                  "soles), m",
         "R": "R of eq. (2): sphere points reached of N = identity.samples, per TCP "
@@ -108,19 +120,22 @@ def describe_error(path: str | Path, error: Exception) -> str:
 
 
 def read_attributes(path: str | Path) -> dict[str, Any]:
-    """The map's own attribute, or MapError saying why this is not a map."""
-    import zarr
+    """The map's own attribute, or MapError saying why this is not a map. Its `zarr.json` is
+    read as any input is (compiler.reach.zarr_bounded): a FIFO or a device there is an error,
+    never a hang."""
+    from compiler.reach.zarr_bounded import StoreError, metadata
 
     if not Path(path).is_dir():
         raise MapError(f"no such map: {path}" if not Path(path).exists()
                        else f"{path} is not a map (a map is a Zarr directory)")
     try:
-        group = zarr.open_group(str(path), mode="r")
-        data = dict(group.attrs).get(ATTRIBUTE)
-    except Exception as error:  # noqa: BLE001 - zarr raises many kinds for a damaged store
-        raise MapError(f"{path} is not a readable Zarr store ({describe_error(path, error)})")\
-            from None
-    if not isinstance(data, dict) or data.get("format") != FORMAT:
+        meta = metadata(Path(path) / "zarr.json")
+    except StoreError as error:
+        raise MapError(f"{path} is not a readable Zarr store ({error})") from None
+    attributes = meta.get("attributes")
+    data = attributes.get(ATTRIBUTE) if isinstance(attributes, dict) else None
+    if meta.get("zarr_format") != 3 or meta.get("node_type") != "group" \
+            or not isinstance(data, dict) or data.get("format") != FORMAT:
         raise MapError(f"{path} is a Zarr store but not a rolecast reachability map")
     if data.get("version") != VERSION:
         raise MapError(f"{path} is a map of format version {data.get('version')!r}; this "
@@ -129,8 +144,11 @@ def read_attributes(path: str | Path) -> dict[str, Any]:
 
 
 def read_map(path: str | Path) -> ReachMap:
-    """The whole map, checked: MapError for anything that is not a complete, well-formed map."""
-    import zarr
+    """The whole map, checked: MapError for anything that is not a complete, well-formed map.
+    Its files are read bounded (compiler.reach.zarr_bounded): a chunk that is a FIFO, a device,
+    larger than its data can compress to, or that decompresses to more than its chunk holds,
+    is a damaged map, said as one."""
+    from compiler.reach.zarr_bounded import StoreError, read_array
 
     data = read_attributes(path)
     try:
@@ -142,15 +160,9 @@ def read_map(path: str | Path) -> ReachMap:
     if grid.size * len(identity.tcps) > MAX_VOXELS or min(grid.shape) < 1:
         raise MapError(f"{path}: a grid of {grid.shape} voxels is beyond what rolecast reads")
     try:
-        array = array_of(zarr.open_group(str(path), mode="r"), "R")
-        if tuple(array.shape) != shape:
-            raise MapError(f"{path}: array R is {tuple(array.shape)}, its metadata says {shape}")
-        values = np.asarray(array[...], dtype=np.int64)
-    except MapError:
-        raise
-    except Exception as error:  # noqa: BLE001 - a damaged chunk: say so, never a traceback
-        raise MapError(f"{path}: array R cannot be read ({describe_error(path, error)})")\
-            from None
+        values = read_array(Path(path), "R", shape, "int16").astype(np.int64)
+    except StoreError as error:
+        raise MapError(f"{path}: array R cannot be read ({error})") from None
     if np.any(values > identity.samples) or np.any(values < -1):
         raise MapError(f"{path}: R holds values outside -1..{identity.samples}")
     return ReachMap(str(path), identity, grid, values.astype(np.int16),
@@ -196,3 +208,35 @@ def _show(name: str, value: object) -> str:
     if name == "step" and isinstance(value, float):
         return f"{math.degrees(value):g} deg"
     return str(value)
+
+
+def prepare_store(path: str | Path, identity: MapIdentity, grid: Grid, type_name: str,
+                  source: str, stored: tuple[int, int, int]) -> list[Path]:
+    """Ready an existing store of this very map for a build to continue (its lock held,
+    compiler.base.lock): R and D must be laid out as this grid's (`stored` voxels a side per
+    chunk), else MapError, said once before any work starts; a chunk file that cannot be read
+    bounded (a FIFO, a device, a bomb, damaged) is removed, to be built again, as are the
+    temporary folders of builds killed before they renamed theirs into place. The removed
+    chunk files."""
+    from compiler.reach.zarr_bounded import StoreError, read_array
+
+    target = Path(path)
+    for stray in target.parent.glob(f".{target.name}.*.new"):
+        if stray.name[len(target.name) + 2:-4].isdigit() and stray.is_dir() \
+                and not stray.is_symlink():
+            shutil.rmtree(stray, ignore_errors=True)
+    if not target.exists():
+        return []
+    if read_attributes(target) != attributes(identity, grid, type_name, source)[ATTRIBUTE]:
+        return []  # another map: the build refuses it, saying so
+    damaged: list[Path] = []
+    tcps = len(identity.tcps)
+    try:
+        read_array(target, "R", (tcps, *grid.shape), "int16", damaged, chunk=(tcps, *stored))
+        read_array(target, "D", grid.shape, "float32", damaged, chunk=stored)
+    except StoreError as error:
+        raise MapError(f"{path} cannot be built on ({error}): remove it or write to another "
+                       "file") from None
+    for file in damaged:
+        file.unlink(missing_ok=True)
+    return damaged
