@@ -282,3 +282,20 @@ def test_help_says_what_a_scheduler_address_means(command: str, tmp_path: Path) 
     text = " ".join(done.stdout.split())
     assert "A scheduler is code you run" in text
     assert "--insecure-scheduler" in text and "--tls-ca-file" in text
+
+
+def test_one_process_may_start_the_local_cluster_twice(tmp_path: Path) -> None:
+    """A bench (or a program using compiler.base.cluster) starting a second local cluster in
+    the same process: the first one's Dask settings, set before distributed was imported, took
+    its defaults away when they were undone (KeyError: 'comm')."""
+    code = ("from compiler.base.cluster import dask_client\n"
+            "if __name__ == '__main__':\n"
+            "    for _ in range(2):\n"
+            "        with dask_client(workers=1) as client:\n"
+            "            assert client.submit(sum, [1, 2], pure=False).result() == 3\n"
+            "    print('twice')\n")
+    script = tmp_path / "twice.py"
+    script.write_text(code)
+    done = subprocess.run([sys.executable, str(script)], cwd=ROOT, capture_output=True,
+                          text=True, timeout=300, env=dict(os.environ, PYTHONPATH=str(ROOT)))
+    assert done.returncode == 0 and done.stdout == "twice\n", done.stderr[-2000:]

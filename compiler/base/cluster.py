@@ -109,6 +109,7 @@ def dask_client(scheduler: RemoteScheduler | str | None = None,
     local one stopped) on exit, also when the body raises. A bare string is a scheduler given
     with no certificates: only tls:// with Dask's config, or refused."""
     import dask
+    import distributed  # noqa: F401 - its defaults in Dask's config before any is set here
 
     _quiet()
     with dask.config.set(_CONFIG):
