@@ -7,6 +7,7 @@ on a line and serves every connection as KIND until it is killed:
 - http: answers what is sent as an HTTP server does (a 400);
 - huge: announces a frame of 2^62 bytes and stops;
 - stream: announces 2.5 GiB and sends zeros (at most that many, then stops);
+- mute: a Dask handshake, then silence (what Dask's own client timeout does not cover);
 - garbage: a well-framed first message that is not msgpack;
 - pickle: a real Dask server (distributed.core.Server) whose answer to the client's `identity`
   call holds a pickle that creates MARKER: what a fake scheduler does to whoever connects.
@@ -41,6 +42,14 @@ def _serve_raw(kind: str, connection: socket.socket) -> None:
             block = bytes(1 << 20)
             for _ in range(STREAM >> 20):
                 connection.sendall(block)
+        elif kind == "mute":  # a Dask handshake, then not another word
+            import msgpack
+
+            frame = msgpack.packb({"compression": None, "python": [3, 11, 7],
+                                   "pickle-protocol": 5})
+            body = struct.pack("<QQ", 1, len(frame)) + frame
+            connection.sendall(struct.pack("<Q", len(body)) + body)
+            time.sleep(600)
         elif kind == "garbage":
             frame = b"\xc1" * 16  # 0xc1 is never used by msgpack
             body = struct.pack("<QQ", 1, len(frame)) + frame

@@ -185,6 +185,7 @@ def test_a_plain_tcp_scheduler_is_refused_unless_the_user_opts_in(
     ("map", "huge", "its first message announces 4,611,686,018,427,387,904 bytes"),
     ("map", "stream", "its first message announces 2,684,354,560 bytes"),
     ("map", "garbage", "its first message is not a Dask handshake"),
+    ("map", "mute", "it sent a Dask handshake, then did not answer the client within 10 s"),
     ("layout", "silent", "nothing answered as a Dask scheduler within 10 s"),
     ("layout", "huge", "its first message announces 4,611,686,018,427,387,904 bytes"),
 ], indirect=["fake"])

@@ -244,7 +244,11 @@ def _bounded_client(address: str, security: Security | None) -> Client:
 
     try:
         return _Bounded(address, timeout=CONNECT_SECONDS, security=security)
-    except (OSError, TimeoutError, ValueError, ssl.SSLError) as error:
+    except TimeoutError:
+        raise ClusterError(f"cannot reach the Dask scheduler at {address}: it sent a Dask "
+                           f"handshake, then did not answer the client within "
+                           f"{CONNECT_SECONDS:g} s") from None
+    except (OSError, ValueError, ssl.SSLError) as error:
         raise ClusterError(f"cannot reach the Dask scheduler at {address}: "
                            f"{str(error).splitlines()[0] if str(error) else type(error).__name__}")\
             from None
