@@ -318,3 +318,17 @@ def test_an_absurd_chunk_is_a_usage_error(tmp_path: Path) -> None:
                      str(tmp_path / "x.zarr"), cache=tmp_path / "cache")
     assert done.returncode == 2, done.stderr
     assert "argument --chunk: at most 32 (voxels a side)" in done.stderr
+
+
+def test_a_link_at_a_store_s_lock_is_refused_not_followed(tmp_path: Path) -> None:
+    """The lock file is written (the holder's process number): a link planted at its name is
+    never followed, so nothing it points at is truncated."""
+    victim = tmp_path / "victim.txt"
+    victim.write_text("keep me\n")
+    (tmp_path / ".x.zarr.lock").symlink_to(victim)
+    done = _rolecast(*BUILD, "-o", str(tmp_path / "x.zarr"), cache=tmp_path / "cache")
+    assert done.returncode == 1, done.stderr
+    assert done.stderr.splitlines() == [
+        f"rolecast: error: cannot write {tmp_path / 'x.zarr'}: its lock file .x.zarr.lock is a "
+        "symbolic link"]
+    assert victim.read_text() == "keep me\n" and not (tmp_path / "x.zarr").exists()

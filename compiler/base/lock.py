@@ -22,10 +22,12 @@ import stat
 from collections.abc import Callable, Iterator
 from pathlib import Path
 
+from compiler.base.atomic import WriteError
 
-class LockError(OSError):
-    """A lock file that cannot be made or used (a folder not writable, something else at its
-    name), in words."""
+
+class LockError(WriteError):
+    """A store whose lock file cannot be made or used (a folder not writable, something else
+    at the lock's name): the store cannot be written, in words."""
 
 
 def lock_path(target: str | os.PathLike[str]) -> Path:
@@ -34,18 +36,18 @@ def lock_path(target: str | os.PathLike[str]) -> Path:
     return path.with_name(f".{path.name}.lock")
 
 
-def _open(path: Path) -> int:
+def _open(path: Path, target: str | os.PathLike[str]) -> int:
     flags = os.O_RDWR | os.O_CREAT | os.O_NONBLOCK | getattr(os, "O_NOFOLLOW", 0) \
         | getattr(os, "O_CLOEXEC", 0)
     try:
         fd = os.open(path, flags, 0o600)
     except OSError as error:
-        reason = "a symbolic link" if error.errno == errno.ELOOP else \
-            (error.strerror or str(error)).lower()
-        raise LockError(error.errno or 0, f"cannot lock {path}: {reason}") from None
+        reason = f"its lock file {path.name} is a symbolic link" if error.errno == errno.ELOOP \
+            else (error.strerror or str(error)).lower()
+        raise LockError(target, reason) from None
     if not stat.S_ISREG(os.fstat(fd).st_mode):
         os.close(fd)
-        raise LockError(errno.EINVAL, f"cannot lock {path}: not a regular file")
+        raise LockError(target, f"its lock file {path.name} is not a regular file")
     return fd
 
 
@@ -74,7 +76,7 @@ def exclusive(target: str | os.PathLike[str],
     path = lock_path(target)
     told = False
     while True:
-        fd = _open(path)
+        fd = _open(path, target)
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:

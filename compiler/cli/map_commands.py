@@ -2,7 +2,9 @@
 `rolecast layout` (candidate base placements compiled with them, compiler.layout).
 
 This module declares the arguments and turns the user's words (a type or a spec, a region, a
-resolution) into map targets; Dask, zarr and the pipeline are imported when a command runs.
+resolution, a scheduler and what to trust it by) into map targets, and decides where each is
+built: under its store's lock (compiler.base.lock), on what the store already holds
+(compiler.reach.map_regrid). Dask, zarr and the pipeline are imported when a command runs.
 """
 
 from __future__ import annotations
@@ -18,10 +20,10 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from compiler.base.defaults import ExitCode
+from compiler.cli.cluster_options import add_cluster_options, remote_scheduler
 from compiler.cli.common import UsageError, positive_int, positive_seconds
 
 if TYPE_CHECKING:
-    from compiler.base.cluster import RemoteScheduler
     from compiler.reach.map_grid import Grid
     from compiler.reach.map_targets import Box, MapTarget
 
@@ -173,57 +175,6 @@ def _output(args: argparse.Namespace, target: MapTarget, names: list[str]) -> Pa
     return out / f"{name}.zarr"
 
 
-SCHEDULER_HELP = (
-    "a running Dask scheduler to compute on instead of a local cluster. A scheduler is code "
-    "you run: Dask's protocol carries pickles, so whoever answers at the address runs code as "
-    "you, and rolecast's tasks (and the URDFs they hold) run on its workers. tls://HOST:PORT "
-    "with --tls-ca-file, --tls-cert and --tls-key (or Dask's distributed.comm.tls config) is "
-    "taken only from a scheduler whose certificate that CA signed; plain tcp:// authenticates "
-    "nobody and needs --insecure-scheduler")
-
-
-def add_cluster_options(parser: argparse.ArgumentParser) -> None:
-    """Where the work runs: a local cluster (admitting only this run's own processes), or a
-    running scheduler and what to trust it by (compiler.base.cluster)."""
-    group = parser.add_argument_group("cluster")
-    group.add_argument("--workers", type=positive_int, default=None,
-                       help="worker processes of the local cluster (default: one per core)")
-    group.add_argument("--scheduler", default=None, metavar="tls://HOST:PORT",
-                       help=SCHEDULER_HELP)
-    group.add_argument("--tls-ca-file", default=None, metavar="FILE",
-                       help="the CA (PEM) that signed the scheduler's certificate")
-    group.add_argument("--tls-cert", default=None, metavar="FILE",
-                       help="your client certificate (PEM), the key in it or in --tls-key")
-    group.add_argument("--tls-key", default=None, metavar="FILE",
-                       help="the key (PEM) of --tls-cert")
-    group.add_argument("--insecure-scheduler", action="store_true",
-                       help="take a plain tcp:// --scheduler: whoever answers there runs code "
-                       "as you")
-
-
-def remote_scheduler(args: argparse.Namespace) -> RemoteScheduler | None:
-    """The --scheduler and its trust, or None for a local cluster; the TLS and insecure
-    flags without --scheduler are a mistake, said as one."""
-    from compiler.base.cluster import ClusterError, RemoteScheduler, check_trusted
-
-    given = [flag for flag, value in (("--tls-ca-file", args.tls_ca_file),
-                                      ("--tls-cert", args.tls_cert),
-                                      ("--tls-key", args.tls_key),
-                                      ("--insecure-scheduler", args.insecure_scheduler))
-             if value]
-    if args.scheduler is None:
-        if given:
-            raise UsageError(f"{given[0]} is for a --scheduler; none is given")
-        return None
-    remote = RemoteScheduler(args.scheduler, insecure=args.insecure_scheduler,
-                             ca_file=args.tls_ca_file, cert=args.tls_cert, key=args.tls_key)
-    try:
-        check_trusted(remote)
-    except ClusterError as error:
-        raise UsageError(str(error)) from None
-    return remote
-
-
 def _lock_target(args: argparse.Namespace, target: MapTarget, path: Path) -> Path:
     """What a build locks (compiler.base.lock): its -o store; in the cache, every map of this
     model, sampling and resolution at once, since a build there may grow one into another."""
@@ -267,6 +218,12 @@ def _reuse(args: argparse.Namespace, target: MapTarget, path: Path
         return target, path
     candidate, old = stored[0]
     grid = merged(old, target.grid)
+    from compiler.reach.map_file import MAX_VOXELS, MapError
+
+    if grid.size * len(target.model.tcps) > MAX_VOXELS:
+        raise MapError(f"{candidate} holds a map of another grid; grown to hold this one too "
+                       f"it would be {grid.shape} voxels, beyond the {MAX_VOXELS:,} a compile "
+                       "reads: write to another file")
     grown = replace(target, grid=grid, chunks=chunks_in(grid, target.grid, target.chunks))
     destination = path if args.output is not None else grown.cache_path
     grow(candidate, destination, target.identity, old, grid, target.model)
