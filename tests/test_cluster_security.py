@@ -246,6 +246,16 @@ def test_a_tls_scheduler_is_used_with_the_user_s_certificates_and_only_with_them
                             timeout=HANG)
         bare = _rolecast("map", "panda", "--region", REGION, "--scheduler", address,
                          "-o", str(tmp_path / "no.zarr"), cache=tmp_path, timeout=HANG)
+        # The same certificates from Dask's own configuration, not flags.
+        given = dict(zip(flags[::2], flags[1::2], strict=True))
+        config = {"DASK_DISTRIBUTED__COMM__TLS__CA_FILE": given["--tls-ca-file"],
+                  "DASK_DISTRIBUTED__COMM__TLS__CLIENT__CERT": given["--tls-cert"],
+                  "DASK_DISTRIBUTED__COMM__TLS__CLIENT__KEY": given["--tls-key"]}
+        from_config = subprocess.run(
+            [sys.executable, "-m", "compiler.cli", "map", "panda", "--region", REGION,
+             "--chunk", "2", "--scheduler", address, "-o", str(tmp_path / "config.zarr")],
+            cwd=ROOT, capture_output=True, text=True, timeout=600,
+            env=dict(os.environ, ROLECAST_CACHE_DIR=str(tmp_path), **config))
     assert remote.returncode == 0, remote.stderr
     assert f"on 1 worker at {address}" in remote.stdout
     assert refused.returncode == 2 and len(refused.stderr.splitlines()) == 1, refused.stderr
@@ -253,11 +263,13 @@ def test_a_tls_scheduler_is_used_with_the_user_s_certificates_and_only_with_them
     assert bare.returncode == 2 and len(bare.stderr.splitlines()) == 1, bare.stderr
     assert "needs the CA that signed its certificate" in bare.stderr
     assert not (tmp_path / "no.zarr").exists()
+    assert from_config.returncode == 0, from_config.stderr
     local = _rolecast("map", "panda", "--region", REGION, "--chunk", "2", "--workers", "1",
                       "-o", str(tmp_path / "local.zarr"), cache=tmp_path)
     assert local.returncode == 0, local.stderr
     assert "on 1 worker at tls://127.0.0.1:" in local.stdout
-    assert _files(tmp_path / "remote.zarr") == _files(tmp_path / "local.zarr")
+    assert _files(tmp_path / "remote.zarr") == _files(tmp_path / "local.zarr") \
+        == _files(tmp_path / "config.zarr")
 
 
 @pytest.mark.parametrize(("args", "said"), [
