@@ -54,16 +54,13 @@ def _files(store: Path) -> dict[str, bytes]:
 @pytest.fixture(scope="module")
 def built(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A cache holding a map of the Panda around the bench, and the reachability entries of the
-    example's other poses (so a compile here computes only what a map no longer gives)."""
+    example's poses (so a compile or a layout here computes only what a map no longer gives)."""
     cache = tmp_path_factory.mktemp("built") / "cache"
     done = _rolecast(*BUILD, cache=cache)
     assert done.returncode == 0, done.stderr
-    plan = cache.parent / "x.plan.json"
-    done = _rolecast("compile", str(FRAME), "-o", str(plan), cache=cache)
+    done = _rolecast("compile", str(FRAME), "-o", str(cache.parent / "x.plan.json"),
+                     cache=cache)
     assert done.returncode == 0, done.stderr
-    sources = {s["pose"]: s["source"] for s in json.loads(plan.read_text())["reach_sources"]
-               if s["agent"] == "cobot"}
-    assert sources["bench"] == "map"
     return cache
 
 
@@ -132,39 +129,48 @@ DAMAGE = {
 }
 
 
+def _naming(spec: Path, store: Path) -> Path:
+    spec.write_text(FRAME.read_text() + f'\nsettings {{\n  map "{store}"\n}}\n')
+    return spec
+
+
 @pytest.mark.parametrize("kind", sorted(DAMAGE))
-def test_a_hostile_file_in_a_cached_map_is_passed_over_in_one_line(
+def test_a_hostile_file_in_a_map_the_spec_names_is_one_error_at_its_setting(
         built: Path, tmp_path: Path, kind: str) -> None:
-    """Before: a FIFO hung every compile, a chunk linked to /dev/zero took 3 GB, a 45 KB zstd
-    chunk of 1.5 GB zeros 1.1 GB, a 2 GiB sparse chunk 2.2 GB; a short chunk was passed over
-    without a word. Now each is one warning, and D is computed exactly."""
+    """Before: a FIFO hung the compile, a chunk linked to /dev/zero took 3 GB, a 45 KB zstd
+    chunk of 1.5 GB zeros 1.1 GB, a 2 GiB sparse chunk 2.2 GB. Now each is the map's error at
+    its `map` setting, in the spec's one diagnostic, saying which file and why."""
     cache, store = _copy(built, tmp_path)
     name, damage, said = DAMAGE[kind]
     damage(store / name)
-    plan = tmp_path / "x.plan.json"
+    spec = _naming(tmp_path / "frame.asm", store)
     before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
-    done = _rolecast("compile", str(FRAME), "-o", str(plan), cache=cache)
-    assert done.returncode == 0, done.stderr
-    lines = done.stderr.splitlines()
-    assert len(lines) == 1, done.stderr
-    assert lines[0].startswith(f"rolecast: warning: the cached map {store} is not used: ")
-    assert said in lines[0], lines[0]
-    assert {s["source"] for s in json.loads(plan.read_text())["reach_sources"]} == {"exact"}
+    done = _rolecast("compile", str(spec), "-o", str(tmp_path / "x.plan.json"), cache=cache)
+    assert done.returncode == 1, done.stderr
+    first = done.stderr.splitlines()[0]
+    assert first.startswith(f"{spec}:") and f"error: cannot use map '{store}': " in first, first
+    assert said in first, first
+    assert done.stderr.count("error:") == 1 and "Traceback" not in done.stderr
     peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
     assert peak <= max(before, 1024 * 1024), f"{peak} KiB"  # under 1 GiB
 
 
-def test_a_map_named_by_the_spec_with_a_fifo_chunk_is_an_error_at_its_setting(
-        built: Path, tmp_path: Path) -> None:
+@pytest.mark.parametrize("kind", ["fifo-chunk", "zstd-bomb", "dev-zero-chunk", "zstd-short"])
+def test_a_hostile_file_in_a_cached_map_is_passed_over_in_one_line(
+        built: Path, tmp_path: Path, kind: str) -> None:
+    """The cache's maps are read by `rolecast layout`: a damaged one is not used, said in one
+    line (a short chunk was passed over without a word, a FIFO hung it), D computed exactly."""
     cache, store = _copy(built, tmp_path)
-    _fifo(store / CHUNK)
-    spec = tmp_path / "frame.asm"
-    spec.write_text(FRAME.read_text() + f'\nsettings {{\n  map "{store}"\n}}\n')
-    done = _rolecast("compile", str(spec), "--no-cache", cache=cache)
-    assert done.returncode == 1, done.stderr
-    assert f"error: cannot use map '{store}': {store}: array R cannot be read " \
-           f"({store / CHUNK}: a FIFO (named pipe), not a regular file)" in done.stderr
-    assert "Traceback" not in done.stderr
+    name, damage, said = DAMAGE[kind]
+    damage(store / name)
+    done = _rolecast("layout", str(FRAME), "--vary", "operator.base", "x=1.1:1.1:0.1",
+                     "--workers", "1", cache=cache)
+    assert done.returncode == 0, done.stderr
+    lines = done.stderr.splitlines()
+    assert len(lines) == 1, done.stderr
+    assert lines[0].startswith(f"rolecast: warning: map '<cache>/maps/{store.name}' not used: ")
+    assert said in lines[0], lines[0]
+    assert "D from 0 maps" in " ".join(done.stdout.split())
 
 
 def test_a_build_resumed_on_a_hostile_chunk_builds_it_again(built: Path, tmp_path: Path) -> None:

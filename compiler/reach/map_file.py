@@ -114,11 +114,6 @@ def attributes(identity: MapIdentity, grid: Grid, type_name: str, source: str) -
     }}
 
 
-def describe_error(path: str | Path, error: Exception) -> str:
-    text = str(error) or type(error).__name__
-    return f"{path}: {text}"
-
-
 def read_attributes(path: str | Path) -> dict[str, Any]:
     """The map's own attribute, or MapError saying why this is not a map. Its `zarr.json` is
     read as any input is (compiler.reach.zarr_bounded): a FIFO or a device there is an error,
