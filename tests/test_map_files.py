@@ -166,7 +166,8 @@ def test_a_hostile_file_in_a_cached_map_is_passed_over_in_one_line(
     done = _rolecast("layout", str(FRAME), "--vary", "operator.base", "x=1.1:1.1:0.1",
                      "--workers", "1", cache=cache)
     assert done.returncode == 0, done.stderr
-    lines = done.stderr.splitlines()
+    # Standard error holds the progress line of the placements, and the one warning.
+    lines = [line for line in done.stderr.splitlines() if not line.startswith("layout: ")]
     assert len(lines) == 1, done.stderr
     assert lines[0].startswith(f"rolecast: warning: map '<cache>/maps/{store.name}' not used: ")
     assert said in lines[0], lines[0]
