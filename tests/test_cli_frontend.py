@@ -418,7 +418,8 @@ def test_a_run_says_when_its_plan_is_not_the_solvers(tmp_path: Path) -> None:
 
 
 @pytest.mark.parametrize("command", ["check", "graph", "fmt", "costs", "compile", "verify",
-                                     "schema", "run", "shift", "report", "view", "map"])
+                                     "schema", "run", "shift", "report", "view", "map",
+                                     "layout"])
 def test_every_command_helps_with_a_description_and_its_positionals(tmp_path: Path,
                                                                     command: str) -> None:
     """Issue 22: check, graph, fmt, costs, compile, schema and run had no description, and their

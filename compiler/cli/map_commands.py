@@ -20,6 +20,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from compiler.base.defaults import ExitCode
+from compiler.base.text import shown
 from compiler.cli.cluster_options import add_cluster_options, remote_scheduler
 from compiler.cli.common import UsageError, positive_int, positive_seconds
 
@@ -267,7 +268,7 @@ def cmd_map(args: argparse.Namespace) -> int:
     except ClusterError as error:
         raise UsageError(str(error)) from None
     except (MapError, LockError) as error:
-        print(f"rolecast: error: {error}", file=sys.stderr)
+        print(f"rolecast: error: {shown(str(error))}", file=sys.stderr)
         return ExitCode.INVALID
     return ExitCode.OK
 
@@ -291,8 +292,9 @@ def add_map_commands(sub: Any) -> None:
     map_ = sub.add_parser(
         "map", help="build reachability maps (D of eq. 2 on a voxel grid) on a Dask cluster",
         description="Compute D of eq. (2) at every voxel centre of a grid in an agent's own "
-        "frame, exactly as the compile computes it at a pose, and store it as a Zarr map a "
-        "compile reads D from. For a shipped agent type the default region is its whole reach; "
+        "frame, exactly as the compile computes it at a pose, and store it as a Zarr map: a "
+        "compile reads D from the maps its spec names (`settings { map ... }`), `rolecast "
+        "layout` from those in the cache too. For a shipped agent type the default region is its whole reach; "
         "for a spec, around the poses its tasks use. A killed build continues where it "
         "stopped when run again.")
     map_.add_argument("target", metavar="AGENT_TYPE_OR_SPEC",
@@ -310,7 +312,8 @@ def add_map_commands(sub: Any) -> None:
                       "resuming (default 8)")
     map_.add_argument("-o", "--output", default=None, metavar="FILE",
                       help="the map (a .zarr folder; for a spec with several models, a folder "
-                      "of TYPE.zarr maps); default: the cache, where every compile finds it")
+                      "of TYPE.zarr maps); default: the cache, where `rolecast layout` finds "
+                      "it (a compile reads the maps its spec names with `settings { map ... }`)")
     map_.add_argument("--vary", nargs="+", default=None, metavar="AGENT.base COORD=FROM:TO:STEP",
                       help="for a spec: also the voxels around its poses from each of these "
                       "placements (as `rolecast layout --vary` takes them)")
@@ -416,7 +419,7 @@ def add_layout_command(sub: Any) -> None:
         "of the ranges), D read from the reachability maps (the spec's `map` setting and the "
         "cache's), each placement a task on a Dask cluster; print the best placements, a "
         "heat map of the cost over the varied coordinates, and why the infeasible ones are.")
-    layout.add_argument("spec")
+    layout.add_argument("spec", metavar="SPEC", help="a .asm spec")
     layout.add_argument("--vary", nargs="+", required=True,
                         metavar="AGENT.base COORD=FROM:TO:STEP",
                         help="the agent and the ranges of x, y, z (m, world frame) and yaw "
