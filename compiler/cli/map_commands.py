@@ -294,9 +294,9 @@ def add_map_commands(sub: Any) -> None:
         description="Compute D of eq. (2) at every voxel centre of a grid in an agent's own "
         "frame, exactly as the compile computes it at a pose, and store it as a Zarr map: a "
         "compile reads D from the maps its spec names (`settings { map ... }`), `rolecast "
-        "layout` from those in the cache too. For a shipped agent type the default region is its whole reach; "
-        "for a spec, around the poses its tasks use. A killed build continues where it "
-        "stopped when run again.")
+        "layout` from those in the cache too. For a shipped agent type the default region is "
+        "its whole reach; for a spec, around the poses its tasks use. A killed build continues "
+        "where it stopped when run again.")
     map_.add_argument("target", metavar="AGENT_TYPE_OR_SPEC",
                       help="a shipped agent type (panda, worker) or a .asm spec")
     map_.add_argument("--region", type=region, default=None, metavar="x0:x1,y0:y1,z0:z1",
