@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from compiler.base.resources import plan_urdf
-from compiler.cost.table import AgentTaskCost, StepCost
+from compiler.cost.table import AgentTaskCost, Reach, StepCost
 from compiler.pictures.bodies import Body, body
 from compiler.plan.model import Plan, PlanAgent
 
@@ -207,7 +207,7 @@ def _mapped_spheres(plan: Plan, problems: Iterable[ReachProblem]) -> list[Sphere
     points, with no per-point answer (none exists), at the plan's own D per TCP."""
     from compiler.reach.problem import sphere_points
 
-    stated = _plan_D(plan)
+    stated = {key: reach.D for key, reach in _plan_reach(plan).items()}
     maps = {(s.agent, s.pose): s.map for s in plan.reach_sources if s.source == "map"}
     out: list[Sphere] = []
     for problem in problems:
@@ -267,34 +267,22 @@ def _problems_from_plan(plan: Plan) -> list[ReachProblem]:
     return problems
 
 
-def _plan_R(plan: Plan) -> dict[tuple[str, str, str], int]:
-    """R as the plan states it, per (agent, pose, TCP) of a one-TCP step."""
-    out: dict[tuple[str, str, str], int] = {}
+def _plan_reach(plan: Plan) -> dict[tuple[str, str, str], Reach]:
+    """The reachability as the plan states it, per (agent, pose, TCP) of a one-TCP step."""
+    out: dict[tuple[str, str, str], Reach] = {}
     for task in plan.tasks:
         for agent, cost in task.costs.items():
             for step in cost.steps:
                 reach = step.reach
                 if step.pose and reach is not None and reach.tcp and len(reach.tcps) <= 1:
-                    out.setdefault((agent, step.pose, reach.tcp), reach.R)
-    return out
-
-
-def _plan_D(plan: Plan) -> dict[tuple[str, str, str], float]:
-    """D as the plan states it, per (agent, pose, TCP) of a one-TCP step."""
-    out: dict[tuple[str, str, str], float] = {}
-    for task in plan.tasks:
-        for agent, cost in task.costs.items():
-            for step in cost.steps:
-                reach = step.reach
-                if step.pose and reach is not None and reach.tcp and len(reach.tcps) <= 1:
-                    out.setdefault((agent, step.pose, reach.tcp), reach.D)
+                    out.setdefault((agent, step.pose, reach.tcp), reach)
     return out
 
 
 def _compare(plan: Plan, spheres: Sequence[Sphere]) -> list[str]:
     """Where a sphere drawn point by point counts another R than the plan states (a sphere
     read from a map has no points to count: `mapped_note` speaks for those)."""
-    stated = _plan_R(plan)
+    stated = {key: reach.R for key, reach in _plan_reach(plan).items()}
     notes = []
     for s in spheres:
         if s.mapped is not None:

@@ -127,17 +127,27 @@ def reach_figure(plan: Plan, bars: Sequence[ReachBar]) -> go.Figure:
         ))
         missing = [b for b in mine if b.D is None]
         if missing:
-            fig.add_trace(go.Scatter(
-                name=esc(f"{agent}: no D"), x=[esc(b.pose) for b in missing],
-                y=[0.02 for _ in missing], mode="markers",
-                marker={"symbol": "x", "size": 12, "color": colours[agent]},
-                customdata=[[esc(b.pose), esc(b.reason or ""), esc(agent)] for b in missing],
-                hovertemplate="%{customdata[1]}<extra>%{customdata[2]}</extra>",
-                meta={"role": "no D", "agent": agent, "poses": [b.pose for b in missing],
-                      "reasons": [b.reason or "" for b in missing]},
-            ))
+            fig.add_trace(_crosses(agent, colours[agent], "no D", "no D", "", "poses",
+                                   [(b.pose, b.reason or "") for b in missing]))
     _index_layout(fig, "D = R/N", 1.15)
     return fig
+
+
+def _crosses(agent: str, colour: str, label: str, role: str, because: str, named: str,
+             items: Sequence[tuple[str, str]]) -> go.Scatter:
+    """A cross at each (pose or task, reason) a chart has no bar for, the reason on hover:
+    Fig. 4's poses with no D, Fig. 5's tasks whose cost is infinite."""
+    import plotly.graph_objects as go
+
+    return go.Scatter(
+        name=esc(f"{agent}: {label}"), x=[esc(where) for where, _ in items],
+        y=[0.02 for _ in items], mode="markers",
+        marker={"symbol": "x", "size": 12, "color": colour},
+        customdata=[[esc(where), esc(why), esc(agent)] for where, why in items],
+        hovertemplate=because + "%{customdata[1]}<extra>%{customdata[2]}</extra>",
+        meta={"role": role, "agent": agent, named: [where for where, _ in items],
+              "reasons": [why for _, why in items]},
+    )
 
 
 def fatigue_figure(plan: Plan, bars: Sequence[FatigueBar]) -> go.Figure:
@@ -159,15 +169,8 @@ def fatigue_figure(plan: Plan, bars: Sequence[FatigueBar]) -> go.Figure:
         ))
         infinite = [b for b in mine if b.V is None]
         if infinite:
-            fig.add_trace(go.Scatter(
-                name=esc(f"{agent}: ∞"), x=[esc(b.task) for b in infinite],
-                y=[0.02 for _ in infinite], mode="markers",
-                marker={"symbol": "x", "size": 12, "color": colours[agent]},
-                customdata=[[esc(b.task), esc(b.reason or ""), esc(agent)] for b in infinite],
-                hovertemplate="∞ because %{customdata[1]}<extra>%{customdata[2]}</extra>",
-                meta={"role": "no V", "agent": agent, "tasks": [b.task for b in infinite],
-                      "reasons": [b.reason or "" for b in infinite]},
-            ))
+            fig.add_trace(_crosses(agent, colours[agent], "∞", "no V", "∞ because ", "tasks",
+                                   [(b.task, b.reason or "") for b in infinite]))
     _index_layout(fig, "V (eq. 6)", 1.1)
     return fig
 
