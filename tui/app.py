@@ -198,7 +198,7 @@ class RolecastApp(App[None]):
         session = self._session()
         assert self.dashboard is not None
         for note in self.notes:
-            self.notify(note, timeout=6)
+            self.notify(note, timeout=6, markup=False)
         order = sorted(session.allocation.tasks, key=lambda t: session.allocation.tasks[t][1])
         self._live = True
         if order:
@@ -268,7 +268,8 @@ class RolecastApp(App[None]):
         if events:
             for event in events:
                 if event["type"] in ("warn", "replan_failed"):
-                    self.notify(str(event.get("message")), severity="warning", timeout=5)
+                    self.notify(str(event.get("message")), severity="warning", timeout=5,
+                                markup=False)
                 elif event["type"] == "end":
                     self.notify(f"assembly done at {event['t']:.1f} s", timeout=8)
 
@@ -301,7 +302,7 @@ class RolecastApp(App[None]):
             return
         self._last = time.monotonic()
         if error:
-            self.notify(error, severity="warning", timeout=4)
+            self.notify(error, severity="warning", timeout=4, markup=False)
         self.refresh_dashboard(self._session().events[before:])
 
     # -- keys ---------------------------------------------------------------------------------
@@ -341,7 +342,7 @@ class RolecastApp(App[None]):
         try:
             session.acknowledge(keys.ack_target(session, self.selected))
         except ActionError as problem:
-            self.notify(str(problem), severity="warning", timeout=3)
+            self.notify(str(problem), severity="warning", timeout=3, markup=False)
         except WriteError as error:
             self.log_refused(error)
             return

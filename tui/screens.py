@@ -7,6 +7,7 @@ the terminal stays responsive; the solver releases the GIL while it searches.
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Callable
 from typing import Any
 
@@ -66,7 +67,7 @@ class CompileScreen(Screen[None]):
 
     def compose(self) -> ComposeResult:
         with Vertical():
-            yield Label(f"compiling {self.target}")
+            yield Label(Text(f"compiling {self.target}"))
             yield ProgressBar(total=None, show_eta=False, id="compile-bar")
             yield Label("starting…", id="compile-stage")
         yield Footer()
@@ -74,7 +75,7 @@ class CompileScreen(Screen[None]):
     def progress(self, stage: str, done: int, total: int) -> None:
         bar = self.query_one("#compile-bar", ProgressBar)
         bar.update(total=max(total, 1), progress=done)
-        self.query_one("#compile-stage", Label).update(f"{stage}: {done}/{total}")
+        self.query_one("#compile-stage", Label).update(Text(f"{stage}: {done}/{total}"))
 
 
 class WhatIfScreen(ModalScreen[bool]):
@@ -115,14 +116,14 @@ class WhatIfScreen(ModalScreen[bool]):
             with Grid():
                 yield Label("agent")
                 for term in TERMS:
-                    yield Label(term)
-                for agent, betas in self.session.weights.items():
-                    yield Label(agent)
+                    yield Label(Text(term))
+                for k, (agent, betas) in enumerate(self.session.weights.items()):
+                    yield Label(Text(agent))
                     for term in TERMS:
                         # compact: one line, no border. A 1-line Input keeps Textual's tall
                         # focus border otherwise, which covers the very line it types on.
                         yield Input(f"{betas[term]:g}", type="number", compact=True,
-                                    id=f"w-{agent}-{term}")
+                                    id=_field_id(k, agent, term))
             yield Static(Text("enter or Solve re-solves the rest of the run with these weights",
                               style="dim"), id="whatif-result")
             with Horizontal():
@@ -133,10 +134,10 @@ class WhatIfScreen(ModalScreen[bool]):
 
     def _read(self) -> dict[str, dict[str, float]] | None:
         out: dict[str, dict[str, float]] = {}
-        for agent in self.session.weights:
+        for k, agent in enumerate(self.session.weights):
             row = {}
             for term in TERMS:
-                raw = self.query_one(f"#w-{agent}-{term}", Input).value
+                raw = self.query_one(f"#{_field_id(k, agent, term)}", Input).value
                 try:
                     value = float(raw)
                 except ValueError:
@@ -150,7 +151,9 @@ class WhatIfScreen(ModalScreen[bool]):
         return out
 
     def _say(self, message: str | Text) -> None:
-        self.query_one("#whatif-result", Static).update(message)
+        # a name from the plan is text, never Rich markup ([link=...] made a live link)
+        self.query_one("#whatif-result", Static).update(
+            Text(message) if isinstance(message, str) else message)
 
     @on(Input.Submitted)
     @on(Button.Pressed, "#solve")
@@ -190,6 +193,13 @@ class WhatIfScreen(ModalScreen[bool]):
     @on(Button.Pressed, "#cancel")
     def action_cancel(self) -> None:
         self.dismiss(False)
+
+
+def _field_id(index: int, agent: str, term: str) -> str:
+    """The weight field's widget id: `w-AGENT-TERM` for a name that can be one, else by the
+    agent's place (a plan's names are any text, and a widget id is not)."""
+    name = agent if re.fullmatch(r"[A-Za-z_][A-Za-z0-9_-]*", agent) else f"-{index}"
+    return f"w-{name}-{term}"
 
 
 def describe(session: Session, weights: dict[str, dict[str, float]], answer: Allocation) -> Text:

@@ -65,8 +65,8 @@ class GraphTree(Tree[str]):
             elif len(arcs) == 1:  # no choice here: one line for the node and its hyperarc
                 add_arc(parent, arcs[0], node)
             else:
-                branch = parent.add(f"{node} ({len(arcs)} alternatives)", data=f"node:{node}",
-                                    expand=expand)
+                branch = parent.add(Text(f"{node} ({len(arcs)} alternatives)"),
+                                    data=f"node:{node}", expand=expand)
                 for arc in arcs:
                     add_arc(branch, arc, None)
 
