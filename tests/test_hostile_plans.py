@@ -287,3 +287,28 @@ def test_plan_model_reads_what_the_solver_writes(frame: dict[str, Any], tmp_path
     path = tmp_path / "frame.plan.json"
     path.write_text(json.dumps(frame, indent=2))
     assert isinstance(read_plan(path), Plan)
+
+
+@pytest.mark.parametrize("tamper", ["recovery", "capacity"])
+def test_verify_spec_checks_the_fatigue_model_the_run_integrates(tmp_path: Path,
+                                                                   tamper: str) -> None:
+    """Issue 25: every number the run uses is checked. A plan's recovery x 1000 passed `verify`
+    and `verify --spec` while the run's V went to 0; a permuted per-joint capacity list passed
+    verify's plan-only check (each value is one of the agent's)."""
+    cache = tmp_path / "cache"
+    plan_path = tmp_path / "frame.plan.json"
+    assert rolecast("compile", str(EXAMPLE), "-o", str(plan_path), cache=cache).returncode == 0
+    data = json.loads(plan_path.read_text())
+    cobot = next(a for a in data["agents"] if a["kind"] == "robot")
+    if tamper == "recovery":
+        cobot["recovery"] *= 1000
+    else:
+        cobot["capacity"] = [100.0, 50.0]
+        cobot["fatigue_joints"][0]["capacity"] = 50.0
+    tampered = tmp_path / "tampered.plan.json"
+    tampered.write_text(json.dumps(data, indent=2))
+    against = rolecast("verify", str(tampered), "--spec", str(EXAMPLE), cache=cache)
+    assert against.returncode == 1
+    said = ("recovery 1000 in the plan, 1 in the spec" if tamper == "recovery"
+            else "joint panda_joint1's capacity is 50 in the plan, 100 in the spec")
+    assert f"spec-team: agent 'cobot': {said}" in against.stderr, against.stderr

@@ -25,8 +25,9 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
+from compiler.bodies.fatigue import JointParameters
 from compiler.cost.table import AgentTaskCost, CostTable
-from compiler.plan.model import Plan
+from compiler.plan.model import Plan, PlanAgent
 from compiler.plan.violation import Violation
 
 if TYPE_CHECKING:
@@ -107,6 +108,9 @@ def _team_and_graph(plan: Plan, analysis: Analysis) -> list[Violation]:
         if any(_differs(getattr(agent.weights, k), v) for k, v in weights.items()):
             out.append(Violation("spec-team", f"agent '{name}' has other weights in the plan "
                                  "than in the spec"))
+        params = analysis.builder.parameters.get(name)
+        if params is not None:
+            out.extend(_fatigue_model(name, agent, params))
     arcs = {h.name: h for h in plan.hyperarcs}
     out.extend(_only_in_one("spec-graph", "hyperarc", arcs, graph.hyperarcs))
     for name in sorted(set(arcs) & set(graph.hyperarcs)):
@@ -119,6 +123,29 @@ def _team_and_graph(plan: Plan, analysis: Analysis) -> list[Violation]:
     if plan.goal != graph.goal:
         out.append(Violation("spec-graph", f"the plan's goal is '{plan.goal}', the spec's "
                              f"'{graph.goal}'"))
+    return out
+
+
+def _fatigue_model(name: str, agent: PlanAgent, params: JointParameters) -> list[Violation]:
+    """The plan's fatigue model of an agent (what the run and the shift integrate) against the
+    one the spec gives: the same joints in order, each with its capacity and threshold, and the
+    recovery rate. A recovery x 1000 passed both verifies and emptied the run's V."""
+    joints = [j.name for j in agent.fatigue_joints]
+    if joints != list(params.joints):
+        return [Violation("spec-team", f"agent '{name}': the plan tracks the fatigue of "
+                          f"{len(joints)} joints, the spec's model {len(params.joints)} (or "
+                          "in another order)")]
+    out = []
+    if _differs(agent.recovery, params.recovery):
+        out.append(Violation("spec-team", f"agent '{name}': recovery {agent.recovery:g} in the "
+                             f"plan, {params.recovery:g} in the spec"))
+    for joint, capacity, threshold in zip(agent.fatigue_joints, params.capacity,
+                                          params.threshold, strict=True):
+        for what, mine, theirs in (("capacity", joint.capacity, float(capacity)),
+                                   ("threshold", joint.threshold, float(threshold))):
+            if _differs(mine, theirs):
+                out.append(Violation("spec-team", f"agent '{name}': joint {joint.name}'s "
+                                     f"{what} is {mine:g} in the plan, {theirs:g} in the spec"))
     return out
 
 
