@@ -443,4 +443,12 @@ def test_a_bare_angle_of_more_than_a_turn_warns_with_the_fix(tmp_path: Path, wri
     assert bool(found) == warned
     if warned:
         assert "more than a full turn" in found[0].message
-        assert any("deg` if degrees were meant" in h for h in found[0].hints)
+        number = written.split()[-1].strip("()")
+        (hint,) = found[0].hints
+        assert f"write `{number} deg` if degrees were meant" in hint
+        # the fix the hint gives is a spec that loads without the warning
+        cell = CELL.replace("yaw 180 deg", written.replace(number, f"{number} deg"))
+        fixed = load(tmp_path, cell + "part A { mass 1 kg }\n"
+                     "assembly X { join A -> X { task t: hold A at p for 5 s } }\n",
+                     name="fixed.asm")
+        assert not [w for w in fixed.warnings if "bare angle" in w.message]

@@ -113,3 +113,16 @@ def test_the_command_refuses_such_a_log_in_one_line(tmp_path: Path) -> None:
     (line,) = done.stderr.strip().splitlines()
     assert line.startswith("rolecast: error: ") and "miss_rate 1.0" in line
     assert log.read_bytes() == before
+
+
+def test_a_resumed_shift_says_how_many_cycles_its_header_holds(tmp_path: Path,
+                                                              killed: list[dict[str, Any]]) -> None:
+    """A header edited from 1 cycle to 100,000 resumed a near-endless run without a word; the
+    number of cycles a resume runs (the log's) is now always said."""
+    header = dict(killed[0], cycles=100_000)
+    path = tmp_path / "frame.plan.log"
+    path.write_text("".join(json.dumps(r) + "\n" for r in [header, *killed[1:]]))
+    start = open_run(PLAN, plan_path="frame.plan.json", log_path=path, resume=True, sim=SIM,
+                     seed=None, replan=REPLAN)
+    start.log.close()
+    assert "resuming a shift of 100000 cycles, as the log's header says" in start.notes

@@ -463,6 +463,8 @@ def _replayed(plan: Plan, name: str, contents: LogContents, target: Path, sim: W
     if cycles is not None and cycles != logged_cycles:
         notes.append(f"resuming with the log's shift of {logged_cycles} cycle"
                      f"{'s' if logged_cycles != 1 else ''} (not {cycles})")
+    elif logged_cycles > 1:  # what decides how long the run goes on is never silent
+        notes.append(f"resuming a shift of {logged_cycles} cycles, as the log's header says")
     session = Session(plan, sim=logged_sim, seed=logged_seed, replan=replan, name=name,
                       cycles=logged_cycles)
     try:

@@ -66,9 +66,9 @@ class Lowering:
             # A bare angle is radians: `yaw 180` turned the agent by 180 rad (about 93 deg of
             # remainder), silently, where 180 deg was meant.
             self.errors.warning(
-                span, f"a bare angle is in radians: {what} {number} is {number} rad, more than "
-                f"a full turn", f"write `{what} {number} deg` if degrees were meant, or give "
-                "the unit (`rad`)")
+                span, f"a bare angle is in radians: {number} ({what}) is {number} rad, more "
+                "than a full turn", f"write `{number} deg` if degrees were meant, or `{number} "
+                "rad` to keep radians")
         result = convert(value, unit, expected)
         if result is None:
             assert unit is not None
