@@ -445,3 +445,11 @@ def test_a_mistyped_command_or_choice_gets_a_suggestion(tmp_path: Path) -> None:
     assert done.returncode == 2 and "did you mean 'mermaid'?" in done.stderr
     done = rolecast("zzzz", cwd=tmp_path)
     assert done.returncode == 2 and "did you mean" not in done.stderr
+
+
+@pytest.mark.parametrize("args", [("run", "x.plan.json", "--seed", "٣", "--headless"),
+                                  ("view", "x.plan.json", "--port", "٨٠٨٠", "--no-browser")])
+def test_seed_and_port_take_ascii_digits_only(tmp_path: Path, args: tuple[str, ...]) -> None:
+    """Issue 25: int() reads '٣' as 3; the language and every other number refuse it."""
+    done = rolecast(*args, cwd=tmp_path)
+    assert done.returncode == 2 and "digits 0-9" in done.stderr, done.stderr

@@ -52,7 +52,7 @@ def test_a_repeated_headless_run_says_how_and_overwrite_starts_again(plan: Path)
     assert json.loads(lines[0])["seed"] == 2
     assert [json.loads(x) for x in lines[1:]] == _events(replaced.stdout)
     both = _run(plan, "--headless", "--resume", "--overwrite")
-    assert both.returncode == 1 and "give one of them" in both.stderr
+    assert both.returncode == 2 and "give one of them" in both.stderr  # wrong use: exit 2
 
 
 def test_log_dash_keeps_no_log(plan: Path) -> None:

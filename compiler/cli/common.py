@@ -95,6 +95,18 @@ def positive_seconds(text: str) -> float:
     return value
 
 
+def whole_number(text: str) -> int:
+    """An argparse type: a whole number, 0 or more, in ASCII digits (a seed)."""
+    _ascii_digits(text, "a whole number")
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError("must be 0 or more")
+    return value
+
+
 def positive_int(text: str) -> int:
     """An argparse type: a whole number, at least 1."""
     _ascii_digits(text, "a whole number")

@@ -16,7 +16,7 @@ from typing import Any, NoReturn
 from compiler.base.choices import SOLVERS
 from compiler.base.defaults import BODY_HEIGHT, BODY_MASS, ExitCode
 from compiler.base.version import __version__
-from compiler.cli.common import positive_int, positive_seconds
+from compiler.cli.common import positive_int, positive_seconds, whole_number
 from compiler.cli.compile_commands import cmd_compile, cmd_costs
 from compiler.cli.plan_commands import cmd_run, cmd_schema, cmd_verify
 from compiler.cli.spec_commands import cmd_check, cmd_fmt, cmd_graph
@@ -70,7 +70,7 @@ def add_run_arguments(run: argparse.ArgumentParser) -> None:
     run.add_argument("--resume", action="store_true", help="continue a run from its log")
     run.add_argument("--overwrite", action="store_true",
                      help="start a new run in place of the log that is there (it is replaced)")
-    run.add_argument("--seed", type=int, default=None,
+    run.add_argument("--seed", type=whole_number, default=None,
                      help="seed of the simulated worker's gestures")
     run.add_argument("--shift", type=cycles, default=None, metavar="N",
                      help="run N cycles of the plan one after the other, fatigue carried between "

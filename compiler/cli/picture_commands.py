@@ -189,6 +189,9 @@ def add_picture_commands(sub: Any) -> None:
 
 
 def _port(text: str) -> int:
+    if not text.isascii():
+        raise argparse.ArgumentTypeError(f"expected a port number, got {text!r}: numbers are "
+                                         "written with the digits 0-9")
     try:
         value = int(text)
     except ValueError:

@@ -76,6 +76,9 @@ def cmd_run(args: argparse.Namespace) -> int:
                          "standard input cannot also be the spec")
     if Path(args.target).is_dir():
         raise UsageError(f"{args.target} is a directory, not a spec or plan file")
+    if args.resume and args.overwrite:
+        raise UsageError("--resume continues the run in the log and --overwrite replaces it: "
+                         "give one of them")
     if args.headless:
         if args.manual:
             raise UsageError("--manual needs the dashboard (a person acknowledges with keys); "
