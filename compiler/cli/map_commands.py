@@ -413,12 +413,14 @@ def _print_why(out: Any, outcomes: Any) -> None:
 
 def add_layout_command(sub: Any) -> None:
     layout = sub.add_parser(
-        "layout", help="the plan's cost for each candidate base placement of an agent, with "
-        "the reachability maps, on a Dask cluster",
+        "layout", help="the plan's cost for each candidate base placement of an agent, on a "
+        "Dask cluster",
         description="Compile the spec once per placement of AGENT's base (every combination "
-        "of the ranges), D read from the reachability maps (the spec's `map` setting and the "
-        "cache's), each placement a task on a Dask cluster; print the best placements, a "
-        "heat map of the cost over the varied coordinates, and why the infeasible ones are.")
+        "of the ranges), each placement a task on a Dask cluster; print the best placements, a "
+        "heat map of the cost over the varied coordinates, and why the infeasible ones are. No "
+        "map is needed: D is read from the reachability maps where one answers (the spec's "
+        "`map` setting and the cache's; `rolecast map SPEC --vary ...` builds them) and "
+        "computed exactly elsewhere, as a compile computes it.")
     layout.add_argument("spec", metavar="SPEC", help="a .asm spec")
     layout.add_argument("--vary", nargs="+", required=True,
                         metavar="AGENT.base COORD=FROM:TO:STEP",
