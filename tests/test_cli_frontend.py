@@ -419,7 +419,7 @@ def test_a_run_says_when_its_plan_is_not_the_solvers(tmp_path: Path) -> None:
 
 @pytest.mark.parametrize("command", ["check", "graph", "fmt", "costs", "compile", "verify",
                                      "schema", "run", "shift", "report", "view", "map",
-                                     "layout"])
+                                     "layout", "model", "cache"])
 def test_every_command_helps_with_a_description_and_its_positionals(tmp_path: Path,
                                                                     command: str) -> None:
     """Issue 22: check, graph, fmt, costs, compile, schema and run had no description, and their
@@ -445,6 +445,8 @@ def test_a_mistyped_command_or_choice_gets_a_suggestion(tmp_path: Path) -> None:
     assert done.returncode == 2 and "did you mean 'mermaid'?" in done.stderr
     done = rolecast("zzzz", cwd=tmp_path)
     assert done.returncode == 2 and "did you mean" not in done.stderr
+    done = rolecast("shift", "x.asm", "--cycles", "2", "--adapt", "cycel", cwd=tmp_path)
+    assert done.returncode == 2 and "did you mean 'cycle'?" in done.stderr
 
 
 @pytest.mark.parametrize("args", [("run", "x.plan.json", "--seed", "٣", "--headless"),

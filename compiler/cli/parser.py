@@ -162,7 +162,10 @@ def build_parser() -> argparse.ArgumentParser:
     mode.add_argument("--write", action="store_true", help="rewrite the file in place")
     fmt.set_defaults(run=cmd_fmt)
 
-    model = sub.add_parser("model", help="generate agent models")
+    model = sub.add_parser(
+        "model", help="generate agent models",
+        description="Write an agent model rolecast builds itself: `model human` is the 31-DOF "
+        "human model scaled to a stature and a body mass, as a URDF.")
     model_sub = model.add_subparsers(dest="model", metavar="MODEL", required=True)
     human = model_sub.add_parser("human", help="write the 31-DOF human model as a URDF")
     human.add_argument("--height", type=float, default=BODY_HEIGHT,
@@ -239,7 +242,10 @@ def build_parser() -> argparse.ArgumentParser:
     add_run_arguments(run)
     run.set_defaults(run=cmd_run)
 
-    cache = sub.add_parser("cache", help="manage the reachability cache")
+    cache = sub.add_parser(
+        "cache", help="manage the reachability cache",
+        description="The cache of reachability indices and maps in the user cache directory "
+        "($ROLECAST_CACHE_DIR overrides it): `cache clear` forgets every entry.")
     cache_sub = cache.add_subparsers(dest="cache", metavar="ACTION", required=True)
     clear = cache_sub.add_parser("clear", help="delete every cached reachability index and map")
     clear.set_defaults(run=cmd_cache_clear)

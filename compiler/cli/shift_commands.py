@@ -7,6 +7,7 @@ draws them (compiler.pictures.shift_html).
 from __future__ import annotations
 
 import argparse
+import difflib
 import sys
 from typing import TYPE_CHECKING, Any
 
@@ -74,7 +75,9 @@ def _adapt(words: list[str] | None) -> tuple[AdaptMode, float | None]:
         return SHIFT_ADAPT, None
     mode, rest = words[0], words[1:]
     if mode not in ADAPT_MODES:
-        raise UsageError(f"--adapt: expected one of {', '.join(ADAPT_MODES)}, got {mode!r}")
+        close = difflib.get_close_matches(mode, ADAPT_MODES, n=1, cutoff=0.6)
+        raise UsageError(f"--adapt: expected one of {', '.join(ADAPT_MODES)}, got {mode!r}"
+                         + (f"; did you mean '{close[0]}'?" if close else ""))
     if mode != "threshold":
         if rest:
             raise UsageError(f"--adapt {mode} takes no value, got {' '.join(rest)!r}")
