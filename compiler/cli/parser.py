@@ -166,7 +166,8 @@ def build_parser() -> argparse.ArgumentParser:
         "model", help="generate agent models",
         description="Write an agent model rolecast builds itself: `model human` is the 31-DOF "
         "human model scaled to a stature and a body mass, as a URDF.")
-    model_sub = model.add_subparsers(dest="model", metavar="MODEL", required=True)
+    model_sub = model.add_subparsers(dest="model", metavar="MODEL", required=True,
+                                     help="the model to write")
     human = model_sub.add_parser("human", help="write the 31-DOF human model as a URDF")
     human.add_argument("--height", type=float, default=BODY_HEIGHT,
                        help=f"stature in m (default {BODY_HEIGHT:g})")
@@ -246,7 +247,8 @@ def build_parser() -> argparse.ArgumentParser:
         "cache", help="manage the reachability cache",
         description="The cache of reachability indices and maps in the user cache directory "
         "($ROLECAST_CACHE_DIR overrides it): `cache clear` forgets every entry.")
-    cache_sub = cache.add_subparsers(dest="cache", metavar="ACTION", required=True)
+    cache_sub = cache.add_subparsers(dest="cache", metavar="ACTION", required=True,
+                                     help="what to do with the cache")
     clear = cache_sub.add_parser("clear", help="delete every cached reachability index and map")
     clear.set_defaults(run=cmd_cache_clear)
 
