@@ -109,3 +109,29 @@ def test_a_shift_into_a_pipe_writes_no_plot_beside_it(tmp_path: Path) -> None:
     assert read and b'"cycles"' in read[0]
     assert "no plot beside it" in done.stdout
     assert sorted(p.name for p in tmp_path.iterdir() if p.name != "cache") == ["shift.pipe"]
+
+
+def _read_fifo(fifo: Path) -> tuple[threading.Thread, list[bytes]]:
+    read: list[bytes] = []
+    reader = threading.Thread(target=lambda: read.append(fifo.read_bytes()), daemon=True)
+    reader.start()
+    return reader, read
+
+
+def test_compile_and_report_into_a_pipe(tmp_path: Path) -> None:
+    """The issue's other writers: `compile -o` and `report -o` at a FIFO write into it."""
+    fifo = tmp_path / "out.pipe"
+    os.mkfifo(fifo)
+    reader, read = _read_fifo(fifo)
+    done = _rolecast("compile", "examples/aluminium_frame.asm", "-o", str(fifo), tmp=tmp_path)
+    reader.join(timeout=60)
+    assert done.returncode == 0, done.stderr
+    assert read and b'"format": "rolecast-plan"' in read[0]
+    plan = tmp_path / "frame.plan.json"
+    plan.write_bytes(read[0])
+    reader, read = _read_fifo(fifo)
+    done = _rolecast("report", str(plan), "-o", str(fifo), tmp=tmp_path)
+    reader.join(timeout=60)
+    assert done.returncode == 0, done.stderr
+    assert read and read[0].startswith(b"<!DOCTYPE html>")
+    assert stat.S_ISFIFO(os.lstat(fifo).st_mode)
