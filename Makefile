@@ -77,8 +77,10 @@ apt:
 	    >/dev/null 2>&1 || echo "could not install $(PACKAGE): $(WHY) will be skipped"; \
 	fi
 
+# One pytest worker per core (pytest-xdist), each test file whole on one worker: a file's
+# module fixtures (a compiled example, a built map) are made once.
 test: lint typecheck imports tmux chromium
-	$(BIN)/pytest
+	$(BIN)/pytest -n auto --dist loadfile
 
 clean:
 	rm -rf $(VENV) .lock-venv .mypy_cache .ruff_cache .pytest_cache .import_linter_cache

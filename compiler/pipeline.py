@@ -11,6 +11,7 @@ import os
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 
+from compiler.andor.load import Loaded
 from compiler.base.choices import SolverName
 from compiler.cost.accumulated import FatigueState
 from compiler.cost.accumulated import recost as recost_along
@@ -84,7 +85,7 @@ def solve_analysis(
 
 
 def compile_spec(
-    path: str | os.PathLike[str],
+    source: str | os.PathLike[str] | Loaded,
     *,
     workers: int | None = None,
     use_cache: bool = True,
@@ -93,8 +94,10 @@ def compile_spec(
     progress: Progress | None = None,
     include: Iterable[str | os.PathLike[str]] = (),
 ) -> tuple[Analysis, Solution, Plan]:
-    """The whole pipeline: the analysis, the solver's answer and the plan built from them."""
-    analysis = analyse(path, workers=workers, use_cache=use_cache, progress=progress,
+    """The whole pipeline: the analysis, the solver's answer and the plan built from them.
+
+    `source`: the spec's path, or the spec already loaded (then not read again)."""
+    analysis = analyse(source, workers=workers, use_cache=use_cache, progress=progress,
                        include=include)
     if progress is not None:
         progress("allocation", 0, 1)

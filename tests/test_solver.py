@@ -333,6 +333,7 @@ def test_the_model_is_feasible_at_the_greedy_plans_makespan() -> None:
     an end variable). Built as start + fixed size, the same model is feasible, and 12 ticks (less
     than the plan needs) is still proven infeasible."""
     from compiler.solve import cpsat
+    from compiler.solve.objectives import ranked
     from compiler.solve.schedule import greedy_schedule, makespan_ticks
     from compiler.solve.scope import full_scope
 
@@ -347,7 +348,7 @@ def test_the_model_is_feasible_at_the_greedy_plans_makespan() -> None:
     assert span == 13
 
     def status(horizon: int) -> str:
-        model, _ = cpsat._model(problem, scope, horizon, "weighted")
+        model, _ = cpsat._model(problem, scope, horizon, ranked(("makespan", "cost")))
         solver = cpsat._solver(1, 7, 10.0)
         return str(solver.status_name(solver.solve(model.model)))
 

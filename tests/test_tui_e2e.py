@@ -59,14 +59,18 @@ class Terminal:
     def screen(self, name: str = "run") -> str:
         return self.tmux("capture-pane", "-p", "-t", name)
 
-    def wait_for(self, text: str, timeout: float = 40.0, name: str = "run") -> str:
+    def wait_for(self, text: str, timeout: float = 40.0, name: str = "run",
+                 also: tuple[str, ...] = ()) -> str:
+        """The first screen showing `text` and every one of `also` (a busy machine draws the
+        status bar a frame before the panels)."""
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:
             shown = self.screen(name)
-            if text in shown:
+            if all(t in shown for t in (text, *also)):
                 return shown
             time.sleep(0.2)
-        raise AssertionError(f"'{text}' never appeared; the screen was:\n{self.screen(name)}")
+        raise AssertionError(f"'{text}' (with {also}) never appeared; the screen was:\n"
+                             f"{self.screen(name)}")
 
     def keys(self, *keys: str, name: str = "run") -> None:
         self.tmux("send-keys", "-t", name, *keys)
@@ -93,8 +97,7 @@ def _events(log: Path) -> list[dict[str, object]]:
 def test_a_plan_runs_to_completion(terminal: Terminal, tmp_path: Path) -> None:
     write(frame_plan(), tmp_path / "frame.plan.json")
     terminal.start(["frame.plan.json", "--speed", "200"])
-    shown = terminal.wait_for("assembly done")
-    assert "AND/OR graph" in shown and "Timeline" in shown and "8/8 tasks done" in shown
+    terminal.wait_for("assembly done", also=("AND/OR graph", "Timeline", "8/8 tasks done"))
     terminal.keys("q")
     shown = terminal.wait_for("EXIT=0")
     assert "8/8 tasks" in shown and "done; log frame.plan.log" in shown

@@ -21,15 +21,16 @@ FIGURE_WIDTH = 70
 
 
 def _analyse(args: argparse.Namespace) -> Analysis:
-    from compiler.andor.load import load_spec
+    from compiler.andor.load import load
     from compiler.cost.analysis import analyse
     from compiler.report.progress import ProgressBar
 
     check_spec_path(args.spec)
-    require_assembly(load_spec(args.spec, args.include), args.spec)
+    loaded = load(args.spec, args.include)
+    require_assembly(loaded.spec, args.spec)
     with ProgressBar() as progress:
         analysis = analyse(
-            args.spec, workers=args.workers, use_cache=not args.no_cache, progress=progress,
+            loaded, workers=args.workers, use_cache=not args.no_cache, progress=progress,
             include=args.include,
         )
     print_warnings(analysis.spec)
@@ -61,7 +62,7 @@ def cmd_costs(args: argparse.Namespace) -> int:
 def cmd_compile(args: argparse.Namespace) -> int:
     from rich.console import Console
 
-    from compiler.andor.load import load_spec
+    from compiler.andor.load import load
     from compiler.base.atomic import check_writable
     from compiler.pipeline import compile_spec, default_plan_path
     from compiler.plan.read import write_plan
@@ -72,10 +73,11 @@ def cmd_compile(args: argparse.Namespace) -> int:
     output = args.output or (STDIN if args.spec == STDIN else str(default_plan_path(args.spec)))
     if output != STDIN:
         check_writable(output)
-    require_assembly(load_spec(args.spec, args.include), args.spec)
+    loaded = load(args.spec, args.include)
+    require_assembly(loaded.spec, args.spec)
     with ProgressBar() as progress:
         analysis, solution, plan = compile_spec(
-            args.spec, workers=args.workers, use_cache=not args.no_cache, solver=args.solver,
+            loaded, workers=args.workers, use_cache=not args.no_cache, solver=args.solver,
             time_limit=args.time_limit, progress=progress, include=args.include)
     print_warnings(analysis.spec)
     if output == STDIN:

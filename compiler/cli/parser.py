@@ -119,18 +119,8 @@ def _add_spec(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("spec", metavar="SPEC", help="a .asm spec, or - for standard input")
 
 
-def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(
-        prog="rolecast",
-        description="Compile a collaborative assembly spec (.asm) into a capability-aware "
-        "role allocation plan for a human-robot team. A spec may be `-`, standard input.",
-        epilog="exit status: 0 success; 1 an invalid spec, no feasible plan or a file that "
-        "cannot be written; 2 wrong command-line use; 70 a bug in rolecast",
-    )
-    parser.add_argument("--version", action="version", version=f"rolecast {__version__}")
-    parser.add_argument("--debug", action="store_true", help="show tracebacks of internal errors")
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
-
+def _spec_commands(sub: Any) -> None:
+    """Check, graph and fmt: what reads a spec and nothing else."""
     check = sub.add_parser(
         "check", help="check a spec and print a summary",
         description="Parse and check a spec and its agents' models (URDFs, the human model, "
@@ -162,6 +152,9 @@ def build_parser() -> argparse.ArgumentParser:
     mode.add_argument("--write", action="store_true", help="rewrite the file in place")
     fmt.set_defaults(run=cmd_fmt)
 
+
+def _model_command(sub: Any) -> None:
+    """Model human: the human model as a URDF."""
     model = sub.add_parser(
         "model", help="generate agent models",
         description="Write an agent model rolecast builds itself: `model human` is the 31-DOF "
@@ -176,6 +169,9 @@ def build_parser() -> argparse.ArgumentParser:
     human.add_argument("-o", "--output", help="URDF file to write (default: standard output)")
     human.set_defaults(run=cmd_model_human)
 
+
+def _compile_commands(sub: Any) -> None:
+    """Costs and compile: the pipeline."""
     costs = sub.add_parser(
         "costs", help="print the cost of every task for every agent",
         description="The paper's Table II for this spec: c(w, task) of eq. (7) for every agent "
@@ -203,6 +199,9 @@ def build_parser() -> argparse.ArgumentParser:
     _add_include_option(compile_)
     compile_.set_defaults(run=cmd_compile)
 
+
+def _plan_commands(sub: Any) -> None:
+    """Verify, schema and run: what reads a plan."""
     verify = sub.add_parser(
         "verify", help="check every constraint of a plan, without a solver",
         description="Check a plan file on its own: every number is one, every constraint "
@@ -243,6 +242,9 @@ def build_parser() -> argparse.ArgumentParser:
     add_run_arguments(run)
     run.set_defaults(run=cmd_run)
 
+
+def _cache_command(sub: Any) -> None:
+    """Cache clear."""
     cache = sub.add_parser(
         "cache", help="manage the reachability cache",
         description="The cache of reachability indices and maps in the user cache directory "
@@ -251,6 +253,25 @@ def build_parser() -> argparse.ArgumentParser:
                                      help="what to do with the cache")
     clear = cache_sub.add_parser("clear", help="delete every cached reachability index and map")
     clear.set_defaults(run=cmd_cache_clear)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(
+        prog="rolecast",
+        description="Compile a collaborative assembly spec (.asm) into a capability-aware "
+        "role allocation plan for a human-robot team. A spec may be `-`, standard input.",
+        epilog="exit status: 0 success; 1 an invalid spec, no feasible plan or a file that "
+        "cannot be written; 2 wrong command-line use; 70 a bug in rolecast",
+    )
+    parser.add_argument("--version", action="version", version=f"rolecast {__version__}")
+    parser.add_argument("--debug", action="store_true", help="show tracebacks of internal errors")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+
+    _spec_commands(sub)
+    _model_command(sub)
+    _compile_commands(sub)
+    _plan_commands(sub)
+    _cache_command(sub)
 
     from compiler.cli.shift_commands import add_shift_command
 

@@ -13,7 +13,7 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 from compiler.andor.graph import AndOrGraph
-from compiler.andor.load import load
+from compiler.andor.load import Loaded, load
 from compiler.base.progress import Progress
 from compiler.bodies.agents import LoadedAgent, load_agent_models
 from compiler.cost.agent_bodies import AgentBodies
@@ -40,7 +40,7 @@ class Analysis:
 
 
 def analyse(
-    path: str | os.PathLike[str],
+    source: str | os.PathLike[str] | Loaded,
     *,
     workers: int | None = None,
     use_cache: bool = True,
@@ -53,8 +53,10 @@ def analyse(
     `include`: folders besides the spec's own that its imports may come from (--include). D
     is read from the maps the spec names and from no other (compiler.reach.map_catalog: a
     map in the cache never changes a compile's numbers); elsewhere it is computed. `maps`
-    given: exactly these (an empty list: every D computed, as a plan without maps had it)."""
-    loaded = load(path, include)
+    given: exactly these (an empty list: every D computed, as a plan without maps had it).
+    `source` already loaded (the CLI checks it is an assembly first): it is not read again,
+    so a compile parses its spec once."""
+    loaded = source if isinstance(source, Loaded) else load(source, include)
     return analyse_spec(loaded.spec, loaded.graph, workers=workers, use_cache=use_cache,
                         progress=progress, maps=maps)
 

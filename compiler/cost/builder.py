@@ -48,6 +48,7 @@ from compiler.cost.effort import TaskEffort, joint_parameters, step_fatigue
 from compiler.cost.hands import HandOption, merge_reasons, pick_hand
 from compiler.cost.protocol import Kinematics
 from compiler.cost.table import AgentTaskCost, CostTable, PathPoint, Reach, StepCost
+from compiler.language.skills import along_path
 from compiler.language.spec import Agent, Spec, Task
 
 
@@ -240,7 +241,7 @@ class CostBuilder:
                     tcp=tcps[0], tcps=list(tcps), postures=count, static_effort=score)
                 if size > worst[0]:
                     worst = (size, reach, kept)
-                if use.skill == "transport" and use.pose is None:
+                if along_path(use.skill) and use.pose is None:
                     path.append(PathPoint(position=list(target.position),
                                           rpy=as_list(rpy_of(target.rotation)),
                                           duration=share, q=q, tau=kept))
@@ -250,7 +251,7 @@ class CostBuilder:
                                                       here, missing_points))
             step_ends.append(len(segments) - 1)
             reach_kept = worst[1]
-            if reach_kept is not None and use.skill == "transport" and use.pose is None:
+            if reach_kept is not None and along_path(use.skill) and use.pose is None:
                 reach_kept = None  # a path has no D of its own; its points are in `path`
             option.steps.append(StepCost(
                 skill=use.skill, pose=use.pose, duration=use.nominal_duration, load=load,

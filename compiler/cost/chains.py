@@ -18,6 +18,7 @@ import pinocchio as pin
 from compiler.andor.graph import AndOrGraph
 from compiler.bodies.kinematics import rotation
 from compiler.cost.protocol import Kinematics
+from compiler.language.skills import along_path
 from compiler.language.spec import Agent, SkillUse, Spec, Task, Vec3
 
 TRANSPORT_SAMPLES = 5
@@ -90,7 +91,7 @@ class Target:
 def targets(spec: Spec, chain: Sequence[SkillUse], k: int) -> list[Target]:
     """Where the TCP is during skill k: its pose; a transport's path; else the nearest pose."""
     use = chain[k]
-    if use.skill != "transport" or use.pose is not None:
+    if not along_path(use.skill) or use.pose is not None:
         pose = use.pose or nearest_pose(chain, k, -1) or nearest_pose(chain, k, +1)
         return [] if pose is None else [pose_target(spec, pose)]
     start, end = nearest_pose(chain, k, -1), nearest_pose(chain, k, +1)

@@ -12,6 +12,7 @@ from lark import Tree
 
 from compiler.base.diagnostics import Span, did_you_mean
 from compiler.language.parse import span_of
+from compiler.language.skills import along_path
 from compiler.language.spec import (
     FORCE_SKILLS,
     SKILLS,
@@ -180,10 +181,10 @@ class AssemblyLowering(Lowering):
             elif sub.data == "at":
                 values["pose"] = str(tokens[0])
                 self.names.check(str(tokens[0]), span_of(tokens[0], file), ("pose",), self.errors)
-                if skill_name == "transport":
+                if along_path(skill_name):
                     self.errors.error(
                         sub_span,
-                        "transport has no pose of its own",
+                        f"{skill_name} has no pose of its own",
                         "its path runs from the previous pose to the next",
                     )
             else:

@@ -8,6 +8,7 @@ told apart here, from what precedes the word and how it is laid out.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass, field
 from typing import Any
 
 from lark import Token, Tree
@@ -27,137 +28,178 @@ def _turns(step: float) -> int:
     return max(1, math.ceil(2.0 * math.pi / step - 1e-9))
 
 
+@dataclass(frozen=True)
+class QuantitySetting:
+    """A setting whose value is a quantity: where it goes, its dimension and its bounds."""
+
+    field: str
+    """The Settings field it sets."""
+    dimension: str
+    what: str
+    """Its name in messages."""
+    whole: bool = False
+    """A whole number (of at least `least`, at most `most`)."""
+    least: int = 0
+    most: int | None = None
+    most_hint: str | None = None
+
+
+QUANTITY_SETTINGS: dict[str, QuantitySetting] = {
+    "radius": QuantitySetting("reach_radius", "length", "reach radius"),
+    "step": QuantitySetting("step", "angle", "step"),
+    "time_limit": QuantitySetting("time_limit", "time", "time limit"),
+    "samples": QuantitySetting("samples", "number", "samples", whole=True, least=1,
+                               most=MAX_SAMPLES),
+    "seed": QuantitySetting("seed", "number", "seed", whole=True, most=MAX_SEED,
+                            most_hint="the solver (CP-SAT) takes a 32-bit seed"),
+}
+"""Keyed by the grammar's rule for the setting (docs/language.md, Settings)."""
+
+WORD_SETTINGS: dict[str, tuple[str, ...]] = {
+    "solver": SOLVERS,
+    "fatigue": FATIGUE_MODES,
+    "effort": EFFORT_MODES,
+}
+"""Settings whose value is one word of a closed set (compiler.base.choices)."""
+
+
+@dataclass
+class _Read:
+    """What the settings block has given so far."""
+
+    values: dict[str, Any] = field(default_factory=dict)
+    spans: dict[str, Span] = field(default_factory=dict)
+    objective: list[str] = field(default_factory=list)
+    maps: list[str] = field(default_factory=list)
+    map_spans: list[Span] = field(default_factory=list)
+
+
 class SettingsLowering(Lowering):
     """`settings { ... }`, in the main spec only."""
 
     def settings(self, tree: Tree, file: str) -> Settings:
-        values: dict[str, Any] = {}
-        spans: dict[str, Span] = {}
-        objective: list[str] = []
-        choices = {
-            "solver": SOLVERS,
-            "fatigue": FATIGUE_MODES,
-            "effort": EFFORT_MODES,
-            "objective": OBJECTIVES,
-        }
-        in_objective = False
-        in_map = False
-        maps: list[str] = []
-        map_spans: list[Span] = []
+        read = _Read()
+        in_objective = in_map = False
         previous: Tree | None = None
         trees = trees_of(tree.children)
         skip: set[int] = set()
         for index, setting in enumerate(trees):
-            if index in skip:
-                previous = setting
-                continue
-            span = span_of(setting, file)
             tokens = tokens_of(setting.children)
-            if setting.data == "map_more":
+            if index in skip:
+                pass
+            elif setting.data == "map_more":
                 if in_map:
-                    self.map_file(tokens[0], file, maps, map_spans)
+                    self.map_file(tokens[0], file, read.maps, read.map_spans)
                 else:
                     self.errors.error(span_of(tokens[0], file), "a file name here needs `map` "
                                       "before it", 'settings { map "panda.zarr" }')
-                previous = setting
-                continue
-            in_map = setting.data == "map"
-            if setting.data in ("objective_more", "unknown_setting"):
+            elif setting.data in ("objective_more", "unknown_setting"):
+                in_map = False
                 following = trees[index + 1] if index + 1 < len(trees) else None
-                valued = (
-                    setting.data == "objective_more"
-                    and not (in_objective and str(tokens[0]) in choices["objective"])
-                    and following is not None
-                    and following.data == "objective_more"
-                    and self._only_spaces_between(setting, tokens_of(following.children)[0], file)
-                )
-                if valued:
-                    # `solvr cpsat`: a misspelt setting and its value, not two objectives.
-                    skip.add(index + 1)
-                    in_objective = False
-                    self.unknown_setting(tokens[0], file, None)
-                elif setting.data == "objective_more" and in_objective:
-                    self.objective_word(tokens[0], file, objective)
-                else:
-                    in_objective = False
-                    self.unknown_setting(tokens[0], file, previous)
-                previous = setting
-                continue
-            previous = setting
-            in_objective = setting.data == "objective"
-            key = setting.data
-            if key in spans:
-                self.errors.error(
-                    span,
-                    f"setting '{key.replace('_', ' ')}' is given twice",
-                    notes=[(spans[key], "first given here")],
-                )
-                continue
-            spans[key] = span
-            if key == "objective":
-                self.objective_word(tokens[0], file, objective)
-                continue
-            if key == "map":
-                self.map_file(tokens[0], file, maps, map_spans)
-                continue
-            if key in choices:
-                word = str(tokens[0])
-                if word not in choices[key]:
-                    self.errors.error(
-                        span_of(tokens[0], file),
-                        f"unknown {key} '{word}'",
-                        did_you_mean(word, choices[key]) or f"{key}: " + " or ".join(choices[key]),
-                    )
-                    continue
-                values[key] = word
-                continue
-            quantity = trees_of(setting.children)[0]
-            qspan = span_of(quantity, file)
-            if key == "radius":
-                value = self.quantity(quantity, file, ("length",), "reach radius")
-                self.positive(value, qspan, "reach radius")
-                values["reach_radius"] = value
-            elif key == "step":
-                value = self.quantity(quantity, file, ("angle",), "step")
-                self.positive(value, qspan, "step")
-                if value is not None and 0 < value < MIN_STEP * (1 - 1e-12):
-                    self.errors.error(
-                        qspan, "step must be at least 1 deg",
-                        f"a step of {math.degrees(value):g} deg tries "
-                        f"{_turns(value):,} turns at every point; 1 deg is 360",
-                    )
-                    value = None
-                values["step"] = value
-            elif key == "time_limit":
-                value = self.quantity(quantity, file, ("time",), "time limit")
-                self.positive(value, qspan, "time limit")
-                values["time_limit"] = value
+                if self._valued(setting, following, in_objective, file):
+                    skip.add(index + 1)  # the misspelt setting's value
+                in_objective = self._loose_word(setting, index + 1 in skip, previous,
+                                                in_objective, file, read.objective)
             else:
-                value = self.quantity(quantity, file, ("number",), key)
-                least = 1 if key == "samples" else 0
-                if value is not None and (value != int(value) or value < least):
-                    self.errors.error(qspan, f"{key} must be a whole number of at least {least}")
-                    value = None
-                if key == "samples" and value is not None and value > MAX_SAMPLES:
-                    self.errors.error(qspan, f"samples must be at most {MAX_SAMPLES:,}")
-                    value = None
-                if key == "seed" and value is not None and value > MAX_SEED:
-                    self.errors.error(
-                        qspan, f"seed must be at most {MAX_SEED:,}",
-                        "the solver (CP-SAT) takes a 32-bit seed",
-                    )
-                    value = None
-                values[key] = int(value) if value is not None else None
-        if objective:
-            values["objective"] = tuple(objective)
-        if maps:
-            values["maps"] = tuple(maps)
-            values["map_spans"] = tuple(map_spans)
+                in_map = setting.data == "map"
+                in_objective = setting.data == "objective"
+                self._setting(setting, file, read)
+            previous = setting
+        return self._checked(read)
+
+    def _valued(self, setting: Tree, following: Tree | None, in_objective: bool,
+                file: str) -> bool:
+        """`solvr cpsat`: a misspelt setting and its value on one line, not two objectives."""
+        word = str(tokens_of(setting.children)[0])
+        return (
+            setting.data == "objective_more"
+            and not (in_objective and word in OBJECTIVES)
+            and following is not None
+            and following.data == "objective_more"
+            and self._only_spaces_between(setting, tokens_of(following.children)[0], file)
+        )
+
+    def _loose_word(self, setting: Tree, valued: bool, previous: Tree | None,
+                    in_objective: bool, file: str, objective: list[str]) -> bool:
+        """A bare word: one more objective, or a misspelt setting (`valued`: with its value
+        after it; else perhaps a unit the language lacks after the previous setting). True
+        while the objective list goes on."""
+        token = tokens_of(setting.children)[0]
+        if valued:
+            self.unknown_setting(token, file, None)
+            return False
+        if setting.data == "objective_more" and in_objective:
+            self.objective_word(token, file, objective)
+            return True
+        self.unknown_setting(token, file, previous)
+        return False
+
+    def _setting(self, setting: Tree, file: str, read: _Read) -> None:
+        """One named setting and its value."""
+        key = setting.data
+        span = span_of(setting, file)
+        tokens = tokens_of(setting.children)
+        if key in read.spans:
+            self.errors.error(span, f"setting '{key.replace('_', ' ')}' is given twice",
+                              notes=[(read.spans[key], "first given here")])
+            return
+        read.spans[key] = span
+        if key == "objective":
+            self.objective_word(tokens[0], file, read.objective)
+        elif key == "map":
+            self.map_file(tokens[0], file, read.maps, read.map_spans)
+        elif key in WORD_SETTINGS:
+            word, allowed = str(tokens[0]), WORD_SETTINGS[key]
+            if word in allowed:
+                read.values[key] = word
+            else:
+                self.errors.error(span_of(tokens[0], file), f"unknown {key} '{word}'",
+                                  did_you_mean(word, allowed) or f"{key}: " + " or ".join(allowed))
+        else:
+            rule = QUANTITY_SETTINGS[key]
+            read.values[rule.field] = self._quantity_value(rule, trees_of(setting.children)[0],
+                                                           file)
+
+    def _quantity_value(self, rule: QuantitySetting, quantity: Tree, file: str) -> Any:
+        """The setting's value in SI units, or None after an error at it."""
+        qspan = span_of(quantity, file)
+        value = self.quantity(quantity, file, (rule.dimension,), rule.what)
+        if not rule.whole:
+            self.positive(value, qspan, rule.what)
+            if rule.field == "step" and value is not None and 0 < value < MIN_STEP * (1 - 1e-12):
+                self.errors.error(
+                    qspan, "step must be at least 1 deg",
+                    f"a step of {math.degrees(value):g} deg tries "
+                    f"{_turns(value):,} turns at every point; 1 deg is 360",
+                )
+                return None
+            return value
+        if value is None:
+            return None
+        if value != int(value) or value < rule.least:
+            self.errors.error(qspan, f"{rule.what} must be a whole number of at least "
+                              f"{rule.least}")
+            return None
+        if rule.most is not None and value > rule.most:
+            self.errors.error(qspan, f"{rule.what} must be at most {rule.most:,}",
+                              *(() if rule.most_hint is None else (rule.most_hint,)))
+            return None
+        return int(value)
+
+    def _checked(self, read: _Read) -> Settings:
+        """The Settings of what was read, and the bound no single setting shows: the IK attempts
+        samples and step make together."""
+        values = read.values
+        if read.objective:
+            values["objective"] = tuple(read.objective)
+        if read.maps:
+            values["maps"] = tuple(read.maps)
+            values["map_spans"] = tuple(read.map_spans)
         clean = {k: v for k, v in values.items() if v is not None}
-        settings = Settings(**clean, spans=spans)
+        settings = Settings(**clean, spans=read.spans)
         attempts = settings.samples * _turns(settings.step)
         if attempts > MAX_ATTEMPTS and ("samples" in clean or "step" in clean):
-            where = spans["step"] if "step" in clean else spans["samples"]
+            where = read.spans["step"] if "step" in clean else read.spans["samples"]
             self.errors.error(
                 where,
                 f"samples {settings.samples:,} with a step of {math.degrees(settings.step):g} "

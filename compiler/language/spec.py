@@ -22,41 +22,19 @@ from compiler.base.choices import (
 )
 from compiler.base.diagnostics import NotAnAssembly, Span
 from compiler.base.models import Model as _Model
+from compiler.language.skills import SKILL_KINDS
 
-SKILLS: tuple[str, ...] = (
-    "align",
-    "pickup",
-    "insert",
-    "slide",
-    "retract",
-    "transport",
-    "place",
-    "tool",
-    "drill",
-    "hold",
-)
-"""The taxonomy of assembly actions of the paper's Table I (Huckaby and Christensen)."""
+SKILLS: tuple[str, ...] = tuple(SKILL_KINDS)
+"""The taxonomy of assembly actions of the paper's Table I (Huckaby and Christensen); each
+skill's properties are in compiler.language.skills."""
 
-DEFAULT_DURATION_S: dict[str, float] = {
-    "align": 15.0,
-    "pickup": 5.0,
-    "insert": 10.0,
-    "slide": 10.0,
-    "retract": 5.0,
-    "transport": 10.0,
-    "place": 5.0,
-    "tool": 30.0,
-    "drill": 20.0,
-    "hold": 30.0,
-}
-"""Nominal duration of a skill when its use has no `for`. The paper takes durations from the
-production requirements; these are round figures for a bench-top cell, documented in
-docs/language.md, and every example that reproduces the paper states its own with `for`."""
+DEFAULT_DURATION_S: dict[str, float] = {s.name: s.duration_s for s in SKILL_KINDS.values()}
+"""Nominal duration of a skill when its use has no `for` (compiler.language.skills)."""
 
-LOAD_FROM_SUBJECT = frozenset({"pickup", "transport", "place", "align", "insert", "slide", "hold"})
+LOAD_FROM_SUBJECT = frozenset(s.name for s in SKILL_KINDS.values() if s.holds_subject)
 """Skills whose held load is their first part (the part being moved, aligned, inserted or held)."""
 
-FORCE_SKILLS = frozenset({"tool", "drill", "slide", "insert"})
+FORCE_SKILLS = frozenset(s.name for s in SKILL_KINDS.values() if s.takes_force)
 """Skills that may apply a `force` along the tool axis."""
 
 

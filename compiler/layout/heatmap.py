@@ -26,6 +26,7 @@ from rich.text import Text
 from compiler.base.atomic import write_bytes_atomic
 from compiler.layout.search import Outcome
 from compiler.layout.vary import Vary
+from compiler.solve.objectives import objective
 
 if TYPE_CHECKING:
     from matplotlib.artist import Artist
@@ -74,7 +75,7 @@ def grid_of(vary: Vary, outcomes: Sequence[Outcome], measure: str = "cost") -> G
     rows = second.values if second is not None else (0.0,)
     cost: list[list[float | None]] = [[None] * len(first.values) for _ in rows]
     for outcome in outcomes:
-        value = outcome.cost if measure == "cost" else outcome.makespan
+        value = getattr(outcome, objective(measure).name)  # an objective's value by its name
         if value is None:
             continue
         i = first.values.index(outcome.where[first.name])

@@ -27,6 +27,7 @@ from compiler.reach.map_catalog import cached_maps, spec_maps
 from compiler.reach.map_file import ReachMap
 from compiler.reach.map_lookup import EDGE_NOTE
 from compiler.solve.errors import NoFeasiblePlan
+from compiler.solve.objectives import OBJECTIVE_KINDS
 
 if TYPE_CHECKING:
     from distributed import Client
@@ -142,7 +143,7 @@ def _both(first: LayoutProgress | None, second: LayoutProgress) -> LayoutProgres
 def ranked(outcomes: Sequence[Outcome], objective: Sequence[str]) -> list[Outcome]:
     """The feasible placements, best first by the spec's objective (lexicographic), then by
     the other measure."""
-    order = [*objective, *(k for k in ("cost", "makespan") if k not in objective)]
+    order = [*objective, *(k for k in OBJECTIVE_KINDS if k not in objective)]
     feasible = [o for o in outcomes if o.cost is not None]
-    return sorted(feasible, key=lambda o: tuple(
-        (o.cost if k == "cost" else o.makespan) or 0.0 for k in order))
+    # An outcome carries each objective's value under the objective's name, as a plan does.
+    return sorted(feasible, key=lambda o: tuple(getattr(o, k) or 0.0 for k in order))

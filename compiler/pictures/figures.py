@@ -13,6 +13,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from compiler.cost.table import AgentTaskCost
+from compiler.language.skills import along_path
 from compiler.pictures.gestures import gesture_waits
 from compiler.plan.model import Plan, PlanTask
 
@@ -63,7 +64,7 @@ def reach_bars(plan: Plan) -> list[ReachBar]:
     for task in plan.tasks:
         for agent, cost in task.costs.items():
             for step in cost.steps:
-                if step.pose is None or step.skill == "transport":
+                if step.pose is None or along_path(step.skill):
                     continue
                 key = (step.pose, agent)
                 known = found.get(key)

@@ -196,15 +196,16 @@ def against_spec(plan: Plan, spec_path: str | os.PathLike[str], *,
 
     Raises SpecError for a spec that does not load, as `rolecast check` would.
     """
+    from compiler.andor.load import load
     from compiler.cost.analysis import analyse
 
+    loaded = load(spec_path, include)
     # Every D computed: the reference, whatever maps the plan or the spec name.
-    exact = analyse(spec_path, workers=workers, use_cache=use_cache, include=include, maps=[])
+    exact = analyse(loaded, workers=workers, use_cache=use_cache, maps=[])
     from_maps = [s for s in plan.reach_sources if s.source == "map"]
     # The costs as a compile of the spec gives them now: with the maps the spec names (checked
     # as they are read), when the plan read any.
-    analysis = analyse(spec_path, workers=workers, use_cache=use_cache, include=include) \
-        if from_maps else exact
+    analysis = analyse(loaded, workers=workers, use_cache=use_cache) if from_maps else exact
     check = SpecCheck()
     if from_maps:
         mapped = {(s.agent, s.pose): s.map or "?" for s in from_maps}

@@ -300,7 +300,9 @@ def _objective(plan: Plan, tasks: dict[str, PlanTask],
             out.append(Violation("objective-cost", f"the plan says it costs "
                                  f"{plan.objective.cost:.6g}, its chosen tasks cost {cost:.6g}"))
     for level in plan.solver.levels:
-        value = plan.objective.cost if level.name == "cost" else plan.objective.makespan
+        # The plan's objective holds each objective's value under its name (plan.md), so the
+        # verifier needs nothing of the solver's to read it.
+        value = getattr(plan.objective, level.name)
         if not _close(level.value, value):
             out.append(Violation("objective-" + level.name, f"the solver's {level.name} "
                                  f"{level.value:g} differs from the objective's {value:g}"))

@@ -14,6 +14,7 @@ from compiler.andor.graph import AndOrGraph
 from compiler.cost.table import CostTable
 from compiler.language.spec import Spec
 from compiler.plan.model import Plan
+from compiler.solve.objectives import objective
 
 
 def _cost(value: float | None) -> str:
@@ -112,7 +113,7 @@ def solver_summary(plan: Plan) -> list[str]:
         "HEURISTIC": "HEURISTIC: not the solver's plan, NOT optimised",
     }[solver.status]
     first = solver.objective[0] if solver.objective else "cost"
-    unit = " s" if first == "makespan" else ""
+    unit = objective(first).unit
     if solver.status == "OPTIMAL":
         proved = ""
     else:

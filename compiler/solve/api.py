@@ -24,10 +24,11 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Iterable, Mapping, Sequence
+from typing import NamedTuple
 
 from compiler.andor.graph import AndOrGraph
 from compiler.base import defaults
-from compiler.base.choices import OBJECTIVES, SOLVERS, Objective, PlanStatus, SolverName
+from compiler.base.choices import SOLVERS, Objective, PlanStatus, SolverName
 from compiler.base.diagnostics import Diagnostic
 from compiler.base.levels import ObjectiveLevel
 from compiler.cost.table import CostTable
@@ -36,7 +37,9 @@ from compiler.solve.astar import solve_astar
 from compiler.solve.cpsat import solve_cpsat
 from compiler.solve.dp import DPResult, explain, run_dp
 from compiler.solve.errors import NoFeasiblePlan
-from compiler.solve.problem import COST_RESOLUTION, Pin, Problem, build_problem
+from compiler.solve.objectives import objective as objective_kind
+from compiler.solve.objectives import ranked, with_tie_breaks
+from compiler.solve.problem import Pin, Problem, build_problem
 from compiler.solve.raw import RawSolution
 from compiler.solve.solution import Assignment, Recost, Solution
 
@@ -70,10 +73,7 @@ def solve(
     Raises NoFeasiblePlan (with explanations), ValueError for inconsistent pins.
     """
     order = tuple(objective or (settings.objective if settings else defaults.OBJECTIVE))
-    if not order or any(o not in OBJECTIVES for o in order) or len(set(order)) < len(
-        order
-    ):
-        raise ValueError(f"objective must rank 'cost' and 'makespan', got {order}")
+    kinds = ranked(order)
     name = solver or (settings.solver if settings else defaults.SOLVER)
     if name not in SOLVERS:
         raise ValueError(f"unknown solver '{name}'")
@@ -95,7 +95,7 @@ def solve(
                                                       0.05))
         else:
             left = max(budget - (time.perf_counter() - begun), 0.05)
-            raw = solve_cpsat(problem, dp, _full(order), time_limit=left, workers=workers,
+            raw = solve_cpsat(problem, dp, with_tie_breaks(order), time_limit=left, workers=workers,
                               seed=rng, deterministic=deterministic, use_dp=use_dp,
                               work_limit=work_limit)
         found = _solution(problem, dp, raw, order, name, workers, rng)
@@ -145,8 +145,7 @@ def solve(
             "longer do",
             ("lower the loads or durations, or add agents",),
         )])
-    rank = {"cost": lambda s: s.cost, "makespan": lambda s: s.makespan}
-    best = min(measured, key=lambda s: tuple(rank[o](s) for o in order))
+    best = min(measured, key=lambda s: tuple(kind.of(s) for kind in kinds))
     why = (f"with accumulated fatigue the costs depend on the plan, and the rounds of solving and "
            f"recomputing them did not converge: {reason}; no solver bounded these recomputed "
            "costs, so no bound or gap is proven")
@@ -157,13 +156,9 @@ def solve(
     })
 
 
-def _objective(name: str) -> Objective:
-    return "cost" if name == "cost" else "makespan"
-
-
-def _full(order: tuple[str, ...]) -> tuple[str, ...]:
-    """A missing level breaks ties (makespan after cost; cost after makespan)."""
-    return order if len(order) == 2 or order == ("cost",) else ("makespan", "cost")
+class _Totals(NamedTuple):
+    cost: float
+    makespan: float
 
 
 def _solution(
@@ -187,11 +182,13 @@ def _solution(
     makespan = max((a.end for a in assignment.values()), default=problem.release)
     chosen = set(raw.chosen)
     levels = []
+    totals = _Totals(cost, makespan)
     for level in raw.levels:
         if level.name not in order:
             continue
-        value = cost if level.name == "cost" else makespan
-        scale = COST_RESOLUTION if level.name == "cost" else problem.tick
+        kind = objective_kind(level.name)
+        value = kind.of(totals)
+        scale = kind.resolution(problem)
         if level.optimal:
             bound: float | None = value
         elif level.bound is None:
@@ -199,7 +196,7 @@ def _solution(
         else:
             bound = min(level.bound * scale, value)
         gap = None if bound is None else (0.0 if value == 0 else (value - bound) / abs(value))
-        levels.append(ObjectiveLevel(name=_objective(level.name), value=value, bound=bound, gap=gap,
+        levels.append(ObjectiveLevel(name=kind.name, value=value, bound=bound, gap=gap,
                                      optimal=level.optimal))
     own_cost: dict[str, float | None] = {}
     blocked: dict[str, str] = {}
@@ -224,8 +221,7 @@ def _solution(
         assignment=assignment,
         cost=cost,
         makespan=makespan,
-        objective=[o for o in OBJECTIVES if o in order] if order[0] == "cost"
-        else [o for o in reversed(OBJECTIVES) if o in order],
+        objective=[objective_kind(o).name for o in order],
         levels=levels,
         wall_s=raw.wall_s,
         reproducible=raw.reproducible,
@@ -260,8 +256,8 @@ def _recosted(
     fresh = _solution(problem, run_dp(problem), raw, tuple(found.objective), found.solver,
                       found.workers, found.seed)
     levels = [
-        ObjectiveLevel(name=lv.name, value=fresh.cost if lv.name == "cost" else fresh.makespan,
-                       bound=None, gap=None, optimal=False)
+        ObjectiveLevel(name=lv.name, value=objective_kind(lv.name).of(fresh), bound=None,
+                       gap=None, optimal=False)
         for lv in found.levels
     ]
     return fresh.model_copy(update={"status": "FEASIBLE", "levels": levels})

@@ -23,9 +23,10 @@ import time
 from dataclasses import dataclass
 
 from compiler.solve.errors import SearchLimit
+from compiler.solve.objectives import COST, OBJECTIVE_KINDS
 from compiler.solve.problem import Problem
 from compiler.solve.raw import Level, RawSolution
-from compiler.solve.schedule import greedy_schedule, makespan_ticks
+from compiler.solve.schedule import greedy_schedule
 
 
 @dataclass(frozen=True)
@@ -156,8 +157,10 @@ def solve_astar(problem: Problem, *, time_limit: float = 30.0,
         )
     schedule = greedy_schedule(problem, chosen, candidates, fixed)
     steps = sum(problem.options[t][a].steps for t, (a, _) in schedule.items())
-    levels = [Level("cost", steps, steps, True),
-              Level("makespan", makespan_ticks(problem, schedule), None, False)]
+    # A* minimises the cost alone: the other objectives are what its schedule happens to give.
+    levels = [Level(COST.name, steps, steps, True)] + [
+        Level(kind.name, kind.of_schedule(problem, schedule), None, False)
+        for kind in OBJECTIVE_KINDS.values() if kind is not COST]
     return RawSolution(chosen, schedule, "OPTIMAL", levels, time.perf_counter() - started,
                        f"astar ({expansions} states expanded)", True,
                        ["A* minimises the cost only: the start times are a greedy list schedule "

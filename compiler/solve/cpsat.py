@@ -33,15 +33,10 @@ from ortools.sat.python import cp_model
 from compiler.base.defaults import MAX_SEED
 from compiler.solve.cpsat_model import AllocationModel
 from compiler.solve.dp import DPResult
+from compiler.solve.objectives import OBJECTIVE_KINDS, Objective, ranked
 from compiler.solve.problem import Problem
 from compiler.solve.raw import Level, RawSolution
-from compiler.solve.schedule import (
-    Schedule,
-    critical_path_bound,
-    greedy_schedule,
-    left_shift,
-    makespan_ticks,
-)
+from compiler.solve.schedule import Schedule, greedy_schedule, left_shift, makespan_ticks
 from compiler.solve.scope import (
     Scope,
     canonical_labels,
@@ -80,12 +75,18 @@ def solve_cpsat(
 ) -> RawSolution:
     """The allocation and schedule of `problem` (module docstring).
 
-    `work_limit` bounds the main search in CP-SAT's deterministic work units as well as in
-    seconds: where it stops then depends on the input alone, not on the machine's load (the
-    benchmarks and the tests that need a search cut short use it)."""
+    `objective`: the levels in rank order (compiler.solve.objectives). `work_limit` bounds the
+    main search in CP-SAT's deterministic work units as well as in seconds: where it stops then
+    depends on the input alone, not on the machine's load (the benchmarks and the tests that need
+    a search cut short use it)."""
     started = time.perf_counter()
-    cost_first = objective[0] == "cost"
-    scope = full_scope(problem) if not (use_dp and cost_first) else cost_first_scope(problem, dp)
+    kinds = ranked(objective)
+    fixed_first = use_dp and kinds[0].dp_optimum is not None
+    """The DP proved the first level's optimum: CP-SAT searches only the levels after it."""
+    if not fixed_first:
+        # Every level is searched; the objectives not ranked break the ties.
+        kinds = ranked(objective + tuple(n for n in OBJECTIVE_KINDS if n not in objective))
+    scope = cost_first_scope(problem, dp) if fixed_first else full_scope(problem)
     chosen = dp.tree(problem)
     fixed = {t: a for h in chosen for t, a in dp.own[h].agents.items()}
     candidates: Mapping[str, list[str]] = (
@@ -98,23 +99,15 @@ def solve_cpsat(
         # even when the interval is absent (found by hypothesis: a long task of an alternative
         # not taken, longer than the greedy plan).
         horizon = max(makespan_ticks(problem, greedy), _longest_task_end(problem, scope))
-        if objective == ("cost",):
-            return RawSolution(chosen, greedy, "OPTIMAL",
-                               [Level("cost", dp.optimum, dp.optimum, True)],
-                               time.perf_counter() - started, "dp+list-schedule", True)
-        if cost_first:
-            bound = critical_path_bound(problem, dp.allowed, candidates)
-            if bound >= horizon:
-                return RawSolution(
-                    chosen, greedy, "OPTIMAL",
-                    [Level("cost", dp.optimum, dp.optimum, True),
-                     Level("makespan", horizon, bound, True)],
-                    time.perf_counter() - started, "dp+list-schedule", True,
-                )
+        if fixed_first:
+            proven = _proven_without_search(problem, dp, kinds, candidates, greedy, horizon)
+            if proven is not None:
+                return RawSolution(chosen, greedy, "OPTIMAL", proven,
+                                   time.perf_counter() - started, "dp+list-schedule", True)
     else:
         horizon = _serial_horizon(problem, scope)
-    mode = "makespan" if use_dp and cost_first else ("cost" if cost_first else "weighted")
-    m, goal = _model(problem, scope, horizon, mode)
+    searched = kinds[1:] if fixed_first else kinds
+    m, goal = _model(problem, scope, horizon, searched)
     if use_dp:
         m.hint(chosen, canonical_labels(problem, m.classes, greedy))
 
@@ -137,12 +130,11 @@ def solve_cpsat(
                f"CP-SAT found no plan within the time limit ({time_limit:.3g} s"
                + (f", work limit {work_limit:g}" if work_limit is not None else "") + ")")
         return _greedy_answer(problem, dp, chosen, greedy, time.perf_counter() - started,
-                              cost_first, f"{why}; the plan is the list schedule of the "
+                              kinds, f"{why}; the plan is the list schedule of the "
                               "DP's cost-optimal tree, its makespan not optimised")
     if name not in ("OPTIMAL", "FEASIBLE"):
         raise RuntimeError(f"CP-SAT ended with status {name} without a plan to fall back on")
     optimal = name == "OPTIMAL"
-    best = int(solver.best_objective_bound)
     picked, raw = _read(m, solver)
     notes: list[str] = []
     if not optimal:
@@ -157,8 +149,9 @@ def solve_cpsat(
         def budget() -> float:
             return max(min(remaining(), until - time.perf_counter()), 0.01)
 
-        again = _reproduce(problem, scope, value if mode == "makespan" else horizon, mode,
-                           value, chosen, greedy if use_dp else {}, workers, seed, budget)
+        tighter = len(searched) == 1 and searched[0].bounds_horizon
+        again = _reproduce(problem, scope, value if tighter else horizon, searched, value,
+                           chosen, greedy if use_dp else {}, seed, budget)
         if again is not None:
             picked, raw = again
             reproducible = True
@@ -171,21 +164,54 @@ def solve_cpsat(
     elif not deterministic:
         notes.append("the reproducible pass was not asked for")
     schedule = left_shift(problem, picked, raw)
-    span = makespan_ticks(problem, schedule)
-    cost = sum(problem.options[t][a].steps for t, (a, _) in schedule.items())
-    if mode == "makespan":
-        levels = [Level("cost", cost, dp.optimum, True),
-                  Level("makespan", span, max(best, 0), optimal)]
-    elif mode == "cost":
-        cost_bound = best // (horizon + 1) + m.cost_constant
-        levels = [Level("cost", cost, cost_bound, optimal or cost_bound == cost),
-                  Level("makespan", span, span if optimal else None, optimal)]
-    else:
-        span_bound = best // (m.max_cost() + 1)
-        levels = [Level("makespan", span, span_bound, optimal or span_bound == span),
-                  Level("cost", cost, cost if optimal else None, optimal)]
+    levels = [Level(k.name, k.of_schedule(problem, schedule), _dp_optimum(k, dp), True)
+              for k in kinds[:1] if fixed_first]
+    levels += _searched_levels(m, searched, problem, schedule, int(solver.best_objective_bound),
+                               optimal)
     return RawSolution(picked, schedule, name, levels, time.perf_counter() - started, method,
                        reproducible, notes)
+
+
+def _dp_optimum(kind: Objective, dp: DPResult) -> int:
+    assert kind.dp_optimum is not None
+    return kind.dp_optimum(dp)
+
+
+def _proven_without_search(
+    problem: Problem, dp: DPResult, kinds: tuple[Objective, ...],
+    candidates: Mapping[str, list[str]], greedy: Schedule, horizon: int,
+) -> list[Level] | None:
+    """The levels of the DP's plan, list-scheduled, when they are proven optimal without CP-SAT:
+    the first level alone (the DP's optimum), or a second level whose bound the list schedule
+    meets; None when a search is needed."""
+    first = Level(kinds[0].name, _dp_optimum(kinds[0], dp), _dp_optimum(kinds[0], dp), True)
+    if len(kinds) == 1:
+        return [first]
+    second = kinds[1]
+    bound = None if second.greedy_proof is None else second.greedy_proof(
+        problem, dp, candidates, horizon)
+    if len(kinds) > 2 or bound is None:
+        return None
+    return [first, Level(second.name, second.of_schedule(problem, greedy), bound, True)]
+
+
+def _searched_levels(
+    m: AllocationModel, searched: tuple[Objective, ...], problem: Problem, schedule: Schedule,
+    best: int, optimal: bool,
+) -> list[Level]:
+    """The levels CP-SAT searched, with the bounds its answer proves: the best bound of the
+    weighted objective, divided by the first searched level's weight, bounds that level; a
+    later level is proven only with the whole objective (OPTIMAL)."""
+    weights = _weights(m, searched)
+    levels = []
+    for index, kind in enumerate(searched):
+        value = kind.of_schedule(problem, schedule)
+        if index == 0:
+            bound: int | None = max(best // weights[0] + kind.constant(m), 0)
+            levels.append(Level(kind.name, value, bound, optimal or bound == value))
+        else:
+            levels.append(Level(kind.name, value, value if optimal else None, optimal))
+    return levels
 
 
 _SET_TIMES = cp_model.FIXED_SEARCH
@@ -215,20 +241,25 @@ than one that arrives at the time limit."""
 REPRODUCE_FLOOR = 2.0
 
 
+def _weights(m: AllocationModel, levels: tuple[Objective, ...]) -> list[int]:
+    """Each level's weight in one weighted objective: a level outweighs every value the levels
+    after it can take together (the last weighs 1)."""
+    weights = [1] * len(levels)
+    for i in range(len(levels) - 2, -1, -1):
+        weights[i] = weights[i + 1] * (levels[i + 1].largest(m) + 1)
+    return weights
+
+
 def _model(problem: Problem, scope: Scope, horizon: int,
-           mode: str) -> tuple[AllocationModel, cp_model.LinearExprT]:
-    """The model and its objective: the makespan alone (cost fixed by the DP), or one weighted
-    sum whose first level outweighs every value of the second."""
+           levels: tuple[Objective, ...]) -> tuple[AllocationModel, cp_model.LinearExprT]:
+    """The model and its objective: the searched levels as one weighted sum whose each level
+    outweighs every value of the ones after it (one level: that level alone)."""
     m = AllocationModel(problem, scope, horizon)
-    assert m.vars.makespan is not None
-    makespan = m.vars.makespan
-    goal: cp_model.LinearExprT
-    if mode == "makespan":
-        goal = makespan
-    elif mode == "cost":
-        goal = m.cost_expr() * (horizon + 1) + makespan
-    else:
-        goal = makespan * (m.max_cost() + 1) + m.cost_expr()
+    goal: cp_model.LinearExpr | None = None
+    for kind, weight in zip(levels, _weights(m, levels), strict=True):
+        term = kind.expression(m) if weight == 1 else kind.expression(m) * weight
+        goal = term if goal is None else goal + term
+    assert goal is not None
     m.model.minimize(goal)
     return m, goal
 
@@ -263,8 +294,8 @@ def _read(m: AllocationModel, solver: cp_model.CpSolver) -> tuple[list[str], Sch
 
 
 def _reproduce(
-    problem: Problem, scope: Scope, horizon: int, mode: str, value: int, chosen: list[str],
-    greedy: Schedule, workers: int, seed: int, budget: Callable[[], float],
+    problem: Problem, scope: Scope, horizon: int, levels: tuple[Objective, ...], value: int,
+    chosen: list[str], greedy: Schedule, seed: int, budget: Callable[[], float],
 ) -> tuple[list[str], Schedule] | None:
     """The same optimum found again by a search whose path depends on the input alone.
 
@@ -275,9 +306,9 @@ def _reproduce(
     earliest start), the others CP-SAT's own. None if the budget (wall clock) ran out first (the
     caller then keeps the first answer, which is not reproducible).
     """
-    del workers  # one worker: the search path then depends on the input alone
+    # One worker each: the search path then depends on the input alone.
     for hinted, set_times, params in REPRODUCE_PASSES:
-        m, goal = _model(problem, scope, horizon, mode)
+        m, goal = _model(problem, scope, horizon, levels)
         m.model.add(goal == value)
         if greedy and hinted:
             m.hint(chosen, canonical_labels(problem, m.classes, greedy))
@@ -297,13 +328,13 @@ def _reproduce(
 
 def _greedy_answer(
     problem: Problem, dp: DPResult, chosen: list[str], greedy: Schedule, wall: float,
-    cost_first: bool, why: str,
+    kinds: tuple[Objective, ...], why: str,
 ) -> RawSolution:
-    span = makespan_ticks(problem, greedy)
-    cost = sum(problem.options[t][a].steps for t, (a, _) in greedy.items())
-    levels = [Level("cost", cost, dp.optimum, cost == dp.optimum),
-              Level("makespan", span, None, False)]
-    if not cost_first:
-        levels.reverse()
+    """The list schedule of the DP's tree, each level bounded only where the DP proves it."""
+    levels = []
+    for kind in kinds:
+        value = kind.of_schedule(problem, greedy)
+        bound = None if kind.dp_optimum is None else kind.dp_optimum(dp)
+        levels.append(Level(kind.name, value, bound, bound == value))
     return RawSolution(chosen, greedy, "HEURISTIC", levels, wall, "dp+list-schedule", False,
                        [why])

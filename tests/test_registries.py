@@ -1,0 +1,95 @@
+"""The open sets of the compiler live in registries (issue 20): objectives and skills.
+
+A stage asks an objective or a skill what it needs (its value, its unit, its CP-SAT form; whether
+it moves along a path) instead of comparing a name with a word. These tests hold the registries
+to the words the language and the plan file know, solve every ranking the registry allows, and
+keep the comparisons from coming back.
+"""
+
+from __future__ import annotations
+
+import itertools
+import re
+from pathlib import Path
+
+import pytest
+
+from bench.instances import paper_frame
+from compiler.base.choices import OBJECTIVES
+from compiler.language.skills import SKILL_KINDS, along_path
+from compiler.language.spec import DEFAULT_DURATION_S, FORCE_SKILLS, LOAD_FROM_SUBJECT, SKILLS
+from compiler.plan.model import PlanObjective
+from compiler.solve.api import solve
+from compiler.solve.objectives import OBJECTIVE_KINDS, objective, ranked, with_tie_breaks
+
+ROOT = Path(__file__).resolve().parents[1]
+RANKINGS = [p for n in range(1, len(OBJECTIVES) + 1) for p in itertools.permutations(OBJECTIVES, n)]
+
+
+def test_every_objective_word_has_its_objective() -> None:
+    assert tuple(OBJECTIVE_KINDS) == OBJECTIVES
+    with pytest.raises(ValueError, match="unknown objective 'speed'"):
+        objective("speed")
+    for bad in [(), ("cost", "cost"), ("cost", "speed")]:
+        with pytest.raises(ValueError, match="objective must rank"):
+            ranked(bad)
+
+
+def test_the_plans_objective_has_a_value_for_every_objective() -> None:
+    """`verify` reads a level's value from the plan by the objective's name (it imports no
+    solver): the plan's `objective` carries one field per objective."""
+    assert set(PlanObjective.model_fields) == set(OBJECTIVES)
+
+
+def test_a_level_the_dp_proves_alone_needs_no_tie_break() -> None:
+    assert with_tie_breaks(("cost",)) == ("cost",)
+    assert with_tie_breaks(("makespan",)) == ("makespan", "cost")
+    assert with_tie_breaks(("makespan", "cost")) == ("makespan", "cost")
+
+
+@pytest.mark.parametrize("order", RANKINGS, ids="-".join)
+@pytest.mark.parametrize("use_dp", [True, False], ids=["dp", "plain"])
+def test_every_ranking_reports_its_levels_in_order(order: tuple[str, ...], use_dp: bool) -> None:
+    """The paper's frame under each ranking: the solution's levels are the ranked objectives,
+    in rank order, each with the value the solution has and a bound no larger; the first level
+    is the same optimum with and without the DP."""
+    frame = paper_frame()
+    found = solve(frame.graph, frame.costs, objective=order, use_dp=use_dp, time_limit=20)
+    assert found.status == "OPTIMAL"
+    assert found.objective == list(order)
+    assert [lv.name for lv in found.levels] == list(order)
+    for level in found.levels:
+        assert level.value == pytest.approx(objective(level.name).of(found), abs=1e-9)
+        assert level.bound is not None and level.bound <= level.value + 1e-9
+        assert level.optimal
+    other = solve(frame.graph, frame.costs, objective=order, use_dp=not use_dp, time_limit=20)
+    first = objective(order[0])
+    assert first.of(found) == pytest.approx(first.of(other), abs=1e-6)
+
+
+def test_the_skill_tables_are_the_registrys() -> None:
+    assert SKILLS == tuple(SKILL_KINDS)
+    assert DEFAULT_DURATION_S == {s.name: s.duration_s for s in SKILL_KINDS.values()}
+    assert LOAD_FROM_SUBJECT == {"pickup", "transport", "place", "align", "insert", "slide",
+                                 "hold"}
+    assert FORCE_SKILLS == {"tool", "drill", "slide", "insert"}
+    assert [s for s in SKILLS if along_path(s)] == ["transport"]
+    assert not along_path("no such skill")
+
+
+COMPARISONS = re.compile(r"""[!=]= ?["'](transport|cost|makespan)["']""")
+"""A name compared with a word of an open set: what the registries replace."""
+REGISTRIES = {"compiler/solve/objectives.py", "compiler/language/skills.py"}
+
+
+def test_no_stage_compares_an_objective_or_a_skill_with_a_word() -> None:
+    found = []
+    for folder in ("compiler", "tui"):
+        for path in sorted((ROOT / folder).rglob("*.py")):
+            rel = path.relative_to(ROOT).as_posix()
+            if rel in REGISTRIES:
+                continue
+            for number, line in enumerate(path.read_text().splitlines(), 1):
+                if COMPARISONS.search(line):
+                    found.append(f"{rel}:{number}: {line.strip()}")
+    assert not found, "ask the registry instead:\n" + "\n".join(found)
