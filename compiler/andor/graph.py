@@ -175,6 +175,41 @@ def build_graph(spec: Spec) -> AndOrGraph:
     assembly = spec.assembly
     if not assembly.name:
         return AndOrGraph(goal="", nodes={}, hyperarcs={}, tasks={})
+    hyperarcs, makers, join_of = _hyperarcs_of(spec)
+    tasks: dict[str, TaskNode] = {}
+    for arc in hyperarcs.values():
+        for task_name in arc.tasks:
+            tasks[task_name] = TaskNode(task_name, arc.name, _find_task(spec, task_name))
+    _check_joins(spec, errors)
+    errors.raise_if_any()
+
+    order = _check_cycles(spec, join_of, hyperarcs, makers, errors)
+    errors.raise_if_any()
+
+    parts = _parts_of(spec, order, hyperarcs, makers, join_of, errors)
+    goal_parts = parts.get(assembly.name, frozenset())
+    missing = set(spec.parts) - goal_parts
+    if assembly.name in parts and missing:
+        errors.error(
+            assembly.span,
+            f"the goal '{assembly.name}' does not cover the parts {_set(missing)}",
+            "every part must end up in the goal",
+            notes=[(spec.parts[p].span, f"part '{p}' is declared here") for p in sorted(missing)],
+        )
+    errors.raise_if_any()
+
+    nodes: dict[str, Node] = {}
+    for name in order:
+        is_part = name in spec.parts
+        span = spec.parts[name].span if is_part else join_of[makers[name][0]].makes_span
+        nodes[name] = Node(name, parts[name], is_part, tuple(makers.get(name, [])), span)
+    return AndOrGraph(assembly.name, nodes, hyperarcs, tasks, order)
+
+
+def _hyperarcs_of(spec: Spec) -> tuple[dict[str, Hyperarc], dict[str, list[str]], dict[str, Join]]:
+    """A hyperarc for every feed and join, in the spec's order; the hyperarcs that make each
+    node; the join of each join hyperarc."""
+    assembly = spec.assembly
     names = iter(_hyperarc_names(spec))
     hyperarcs: dict[str, Hyperarc] = {}
     makers: dict[str, list[str]] = {}
@@ -190,12 +225,12 @@ def build_graph(spec: Spec) -> AndOrGraph:
         )
         makers.setdefault(join.makes, []).append(name)
         join_of[name] = join
+    return hyperarcs, makers, join_of
 
-    tasks: dict[str, TaskNode] = {}
-    for arc in hyperarcs.values():
-        for task_name in arc.tasks:
-            tasks[task_name] = TaskNode(task_name, arc.name, _find_task(spec, task_name))
 
+def _check_joins(spec: Spec, errors: Collector) -> None:
+    """Every join makes a subassembly from known, distinct children, and one makes the goal."""
+    assembly = spec.assembly
     subassemblies = {j.makes for j in assembly.joins}
     known = set(spec.parts) | subassemblies
     for join in assembly.joins:
@@ -231,11 +266,14 @@ def build_graph(spec: Spec) -> AndOrGraph:
             f"no join makes the goal '{assembly.name}'",
             f"add `join ... -> {assembly.name} {{ ... }}`",
         )
-    errors.raise_if_any()
 
-    order = _check_cycles(spec, join_of, hyperarcs, makers, errors)
-    errors.raise_if_any()
 
+def _parts_of(
+    spec: Spec, order: list[str], hyperarcs: dict[str, Hyperarc], makers: dict[str, list[str]],
+    join_of: dict[str, Join], errors: Collector,
+) -> dict[str, frozenset[str]]:
+    """The parts each node covers, in topological order; errors where a join's children share
+    parts or two alternatives of a node cover different parts."""
     parts: dict[str, frozenset[str]] = {p: frozenset((p,)) for p in spec.parts}
     first_arc: dict[str, str] = {}
     for node in order:
@@ -271,23 +309,7 @@ def build_graph(spec: Spec) -> AndOrGraph:
                     "every alternative of a node must cover the same parts",
                     notes=[(first.makes_span, "the other alternative is here")],
                 )
-    goal_parts = parts.get(assembly.name, frozenset())
-    missing = set(spec.parts) - goal_parts
-    if assembly.name in parts and missing:
-        errors.error(
-            assembly.span,
-            f"the goal '{assembly.name}' does not cover the parts {_set(missing)}",
-            "every part must end up in the goal",
-            notes=[(spec.parts[p].span, f"part '{p}' is declared here") for p in sorted(missing)],
-        )
-    errors.raise_if_any()
-
-    nodes: dict[str, Node] = {}
-    for name in order:
-        is_part = name in spec.parts
-        span = spec.parts[name].span if is_part else join_of[makers[name][0]].makes_span
-        nodes[name] = Node(name, parts[name], is_part, tuple(makers.get(name, [])), span)
-    return AndOrGraph(assembly.name, nodes, hyperarcs, tasks, order)
+    return parts
 
 
 def _other_kind(spec: Spec, name: str) -> str:

@@ -23,7 +23,8 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from functools import partial
 from typing import NamedTuple
 
 from compiler.andor.graph import AndOrGraph
@@ -37,6 +38,7 @@ from compiler.solve.astar import solve_astar
 from compiler.solve.cpsat import solve_cpsat
 from compiler.solve.dp import DPResult, explain, run_dp
 from compiler.solve.errors import NoFeasiblePlan
+from compiler.solve.objectives import Objective as ObjectiveKind
 from compiler.solve.objectives import objective as objective_kind
 from compiler.solve.objectives import ranked, with_tie_breaks
 from compiler.solve.problem import Pin, Problem, build_problem
@@ -81,31 +83,51 @@ def solve(
         settings.time_limit if settings else defaults.TIME_LIMIT)
     rng = seed if seed is not None else (settings.seed if settings else defaults.SEED)
     fatigue = settings.fatigue if settings else "independent"
-    started = time.perf_counter()
 
-    def once(table: CostTable, budget: float) -> Solution:
-        begun = time.perf_counter()
-        problem = build_problem(graph, table, pinned=pinned, forbidden=forbidden,
-                                release_time=release_time)
-        dp = run_dp(problem)
-        if not dp.feasible:
-            raise NoFeasiblePlan(explain(problem, dp))
-        if name == "astar":
-            raw = solve_astar(problem, time_limit=max(budget - (time.perf_counter() - begun),
-                                                      0.05))
-        else:
-            left = max(budget - (time.perf_counter() - begun), 0.05)
-            raw = solve_cpsat(problem, dp, with_tie_breaks(order), time_limit=left, workers=workers,
-                              seed=rng, deterministic=deterministic, use_dp=use_dp,
-                              work_limit=work_limit)
-        found = _solution(problem, dp, raw, order, name, workers, rng)
-        return found.model_copy(update={"wall_s": time.perf_counter() - begun})
-
+    once = partial(_once, graph, name=name, order=order, workers=workers, seed=rng,
+                   pinned=pinned, forbidden=forbidden, release_time=release_time,
+                   deterministic=deterministic, use_dp=use_dp, work_limit=work_limit)
     if fatigue != "accumulated":
         return once(costs, limit)
     if recost is None:
         raise ValueError("accumulated fatigue needs a recost(sequence) callback")
 
+    return _converge(once, costs, recost, graph, kinds, limit, pinned, release_time,
+                     max_iterations)
+
+
+def _once(
+    graph: AndOrGraph, table: CostTable, budget: float, *, name: str, order: tuple[str, ...],
+    workers: int, seed: int, pinned: Mapping[str, Pin] | None,
+    forbidden: Iterable[tuple[str, str]] | None, release_time: float, deterministic: bool,
+    use_dp: bool, work_limit: float | None,
+) -> Solution:
+    """One solve of one cost table within `budget` seconds."""
+    begun = time.perf_counter()
+    problem = build_problem(graph, table, pinned=pinned, forbidden=forbidden,
+                            release_time=release_time)
+    dp = run_dp(problem)
+    if not dp.feasible:
+        raise NoFeasiblePlan(explain(problem, dp))
+    left = max(budget - (time.perf_counter() - begun), 0.05)
+    if name == "astar":
+        raw = solve_astar(problem, time_limit=left)
+    else:
+        raw = solve_cpsat(problem, dp, with_tie_breaks(order), time_limit=left, workers=workers,
+                          seed=seed, deterministic=deterministic, use_dp=use_dp,
+                          work_limit=work_limit)
+    found = _solution(problem, dp, raw, order, name, workers, seed)
+    return found.model_copy(update={"wall_s": time.perf_counter() - begun})
+
+
+def _converge(
+    once: Callable[[CostTable, float], Solution], costs: CostTable, recost: Recost,
+    graph: AndOrGraph, kinds: tuple[ObjectiveKind, ...], limit: float,
+    pinned: Mapping[str, Pin] | None, release_time: float, max_iterations: int,
+) -> Solution:
+    """Accumulated fatigue: solve, recompute the costs along the plan found, solve again, until
+    a round returns the plan it was given (module docstring)."""
+    started = time.perf_counter()
     table = costs
     keys: list[tuple[tuple[str, tuple[tuple[str, int, int], ...]], ...]] = []
     measured: list[Solution] = []
@@ -181,34 +203,8 @@ def _solution(
     cost = math.fsum(table.cost(t, a.agent) for t, a in assignment.items())
     makespan = max((a.end for a in assignment.values()), default=problem.release)
     chosen = set(raw.chosen)
-    levels = []
-    totals = _Totals(cost, makespan)
-    for level in raw.levels:
-        if level.name not in order:
-            continue
-        kind = objective_kind(level.name)
-        value = kind.of(totals)
-        scale = kind.resolution(problem)
-        if level.optimal:
-            bound: float | None = value
-        elif level.bound is None:
-            bound = None
-        else:
-            bound = min(level.bound * scale, value)
-        gap = None if bound is None else (0.0 if value == 0 else (value - bound) / abs(value))
-        levels.append(ObjectiveLevel(name=kind.name, value=value, bound=bound, gap=gap,
-                                     optimal=level.optimal))
-    own_cost: dict[str, float | None] = {}
-    blocked: dict[str, str] = {}
-    for arc_name, arc in graph.hyperarcs.items():
-        if arc_name in chosen:
-            own_cost[arc_name] = math.fsum(table.cost(t, assignment[t].agent) for t in arc.tasks)
-        else:
-            own_cost[arc_name] = dp.own[arc_name].cost
-        if dp.own[arc_name].blocked:
-            blocked[arc_name] = "; ".join(d.message for d in dp.own[arc_name].blocked)
-        elif dp.arc_cost.get(arc_name) is None:
-            blocked[arc_name] = "a child cannot be made, or the choice would discard done work"
+    levels = _levels(problem, raw, order, _Totals(cost, makespan))
+    own_cost, blocked = _hyperarc_costs(problem, dp, set(raw.chosen), assignment)
     if raw.status == "HEURISTIC":
         status: PlanStatus = "HEURISTIC"
     else:
@@ -234,6 +230,47 @@ def _solution(
         time_resolution=problem.tick,
         notes=list(raw.notes),
     )
+
+
+def _levels(problem: Problem, raw: RawSolution, order: tuple[str, ...],
+            totals: _Totals) -> list[ObjectiveLevel]:
+    """The ranked levels in the spec's units, each with its proven bound and gap."""
+    levels = []
+    for level in raw.levels:
+        if level.name not in order:
+            continue
+        kind = objective_kind(level.name)
+        value = kind.of(totals)
+        if level.optimal:
+            bound: float | None = value
+        elif level.bound is None:
+            bound = None
+        else:
+            bound = min(level.bound * kind.resolution(problem), value)
+        gap = None if bound is None else (0.0 if value == 0 else (value - bound) / abs(value))
+        levels.append(ObjectiveLevel(name=kind.name, value=value, bound=bound, gap=gap,
+                                     optimal=level.optimal))
+    return levels
+
+
+def _hyperarc_costs(
+    problem: Problem, dp: DPResult, chosen: set[str], assignment: Mapping[str, Assignment],
+) -> tuple[dict[str, float | None], dict[str, str]]:
+    """Each hyperarc's own cost (as assigned where chosen, the DP's best elsewhere) and why
+    each one that cannot be chosen cannot."""
+    graph, table = problem.graph, problem.costs
+    own_cost: dict[str, float | None] = {}
+    blocked: dict[str, str] = {}
+    for arc_name, arc in graph.hyperarcs.items():
+        if arc_name in chosen:
+            own_cost[arc_name] = math.fsum(table.cost(t, assignment[t].agent) for t in arc.tasks)
+        else:
+            own_cost[arc_name] = dp.own[arc_name].cost
+        if dp.own[arc_name].blocked:
+            blocked[arc_name] = "; ".join(d.message for d in dp.own[arc_name].blocked)
+        elif dp.arc_cost.get(arc_name) is None:
+            blocked[arc_name] = "a child cannot be made, or the choice would discard done work"
+    return own_cost, blocked
 
 
 def _recosted(

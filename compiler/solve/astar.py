@@ -20,13 +20,14 @@ import heapq
 import itertools
 import math
 import time
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 from compiler.solve.errors import SearchLimit
 from compiler.solve.objectives import COST, OBJECTIVE_KINDS
 from compiler.solve.problem import Problem
 from compiler.solve.raw import Level, RawSolution
-from compiler.solve.schedule import greedy_schedule
+from compiler.solve.schedule import Schedule, greedy_schedule
 
 
 @dataclass(frozen=True)
@@ -69,82 +70,10 @@ def _own_costs(problem: Problem) -> dict[str, _ArcChoice]:
     return steps
 
 
-def solve_astar(problem: Problem, *, time_limit: float = 30.0,
-                max_expansions: int = 5_000_000) -> RawSolution:
-    """The cost optimum by A*; SearchLimit when the time or the state budget runs out first."""
-    started = time.perf_counter()
+def _list_schedule(problem: Problem, chosen: list[str], own: dict[str, _ArcChoice]) -> Schedule:
+    """The greedy list schedule of A*'s hyperarcs: a task alone in its group may go to any agent
+    as cheap as the one A* priced it with (the earliest free), a group's keep theirs."""
     graph = problem.graph
-    own = _own_costs(problem)
-    usable: dict[str, list[str]] = {}
-    for name, node in graph.nodes.items():
-        forced = [a for a in node.hyperarcs if a in problem.forced]
-        usable[name] = [a for a in (forced or node.hyperarcs) if a in own]
-    arcs = [a for alternatives in usable.values() for a in alternatives]
-    feeds = {n: min(own[a].cost for a in usable[n]) for n, node in graph.nodes.items()
-             if node.is_part and usable[n]}
-    goal_min = min((own[a].cost for a in usable[graph.goal]), default=math.inf)
-    forced_all = frozenset(problem.forced)
-
-    start_pieces = frozenset(n for n, node in graph.nodes.items() if not node.hyperarcs)
-    State = tuple[frozenset[str], frozenset[str]]
-
-    def heuristic(pieces: frozenset[str]) -> float:
-        covered = set().union(*(graph.nodes[p].parts for p in pieces)) if pieces else set()
-        rest = math.fsum(c for part, c in feeds.items() if part not in covered)
-        return rest + (0.0 if graph.goal in pieces else goal_min)
-
-    start: State = (start_pieces, frozenset())
-    if not math.isfinite(goal_min):
-        raise SearchLimit("the goal has no alternative whose tasks all have an agent")
-    best_g: dict[State, float] = {start: 0.0}
-    parent: dict[State, tuple[State, str]] = {}
-    counter = itertools.count()
-    heap = [(heuristic(start_pieces), 0.0, next(counter), start)]
-    expansions = 0
-    found: State | None = None
-    while heap:
-        _, g, _, state = heapq.heappop(heap)
-        if g > best_g[state] + 1e-12:
-            continue
-        pieces, applied = state
-        if pieces == {graph.goal} and applied == forced_all:
-            found = state
-            break
-        expansions += 1
-        if expansions > max_expansions or (
-            expansions % 1024 == 0 and time.perf_counter() - started > time_limit
-        ):
-            raise SearchLimit(
-                f"A* stopped after {expansions} states and {time.perf_counter() - started:.1f} s "
-                "without reaching the goal; the AND/OR graph has too many partial assemblies for "
-                "it (use solver cpsat)"
-            )
-        covered = set().union(*(graph.nodes[p].parts for p in pieces)) if pieces else set()
-        for arc_name in arcs:
-            arc = graph.hyperarcs[arc_name]
-            if arc.children:
-                if not all(c in pieces for c in arc.children):
-                    continue
-            elif arc.makes in covered:
-                continue
-            nxt: State = (
-                (pieces - set(arc.children)) | {arc.makes},
-                applied | ({arc_name} & forced_all),
-            )
-            cost = g + own[arc_name].cost
-            if cost < best_g.get(nxt, math.inf) - 1e-12:
-                best_g[nxt] = cost
-                parent[nxt] = (state, arc_name)
-                heapq.heappush(heap, (cost + heuristic(nxt[0]), cost, next(counter), nxt))
-    if found is None:
-        raise SearchLimit("A* exhausted the AND/OR graph without reaching the goal")
-
-    chosen: list[str] = []
-    state = found
-    while state in parent:
-        state, arc_name = parent[state]
-        chosen.append(arc_name)
-    chosen.reverse()
     fixed = {t: a for h in chosen for t, a in own[h].agents.items()}
     candidates: dict[str, list[str]] = {}
     for task, agent in fixed.items():
@@ -155,7 +84,112 @@ def solve_astar(problem: Problem, *, time_limit: float = 30.0,
             [a for a in problem.agents if a in problem.options[task]
              and abs(problem.options[task][a].cost - least) <= 1e-12] if alone else [agent]
         )
-    schedule = greedy_schedule(problem, chosen, candidates, fixed)
+    return greedy_schedule(problem, chosen, candidates, fixed)
+
+
+State = tuple[frozenset[str], frozenset[str]]
+"""The pieces made so far (parts and subassemblies) and the forced hyperarcs applied."""
+
+
+@dataclass
+class _Space:
+    """What the search expands: the usable hyperarcs and the lower bound of what is left."""
+
+    problem: Problem
+    own: dict[str, _ArcChoice]
+    arcs: list[str]
+    feeds: dict[str, float]
+    """Each part's cheapest feed: a part not yet in a piece costs at least this."""
+    goal_min: float
+    forced: frozenset[str]
+
+    @classmethod
+    def of(cls, problem: Problem, own: dict[str, _ArcChoice]) -> _Space:
+        graph = problem.graph
+        usable: dict[str, list[str]] = {}
+        for name, node in graph.nodes.items():
+            forced = [a for a in node.hyperarcs if a in problem.forced]
+            usable[name] = [a for a in (forced or node.hyperarcs) if a in own]
+        feeds = {n: min(own[a].cost for a in usable[n]) for n, node in graph.nodes.items()
+                 if node.is_part and usable[n]}
+        goal_min = min((own[a].cost for a in usable[graph.goal]), default=math.inf)
+        return cls(problem, own, [a for alts in usable.values() for a in alts], feeds, goal_min,
+                   frozenset(problem.forced))
+
+    def covered(self, pieces: frozenset[str]) -> set[str]:
+        nodes = self.problem.graph.nodes
+        return set().union(*(nodes[p].parts for p in pieces)) if pieces else set()
+
+    def heuristic(self, pieces: frozenset[str]) -> float:
+        """Admissible: every part not yet covered still needs its cheapest feed, and the goal
+        its cheapest hyperarc."""
+        covered = self.covered(pieces)
+        rest = math.fsum(c for part, c in self.feeds.items() if part not in covered)
+        return rest + (0.0 if self.problem.graph.goal in pieces else self.goal_min)
+
+    def successors(self, state: State) -> Iterator[tuple[State, str]]:
+        graph = self.problem.graph
+        pieces, applied = state
+        covered = self.covered(pieces)
+        for arc_name in self.arcs:
+            arc = graph.hyperarcs[arc_name]
+            if arc.children:
+                if not all(c in pieces for c in arc.children):
+                    continue
+            elif arc.makes in covered:
+                continue
+            yield ((pieces - set(arc.children)) | {arc.makes},
+                   applied | ({arc_name} & self.forced)), arc_name
+
+
+def _search(space: _Space, started: float, time_limit: float,
+            max_expansions: int) -> tuple[list[str], int]:
+    """The cheapest hyperarcs from the parts to the goal, and the states expanded."""
+    graph = space.problem.graph
+    if not math.isfinite(space.goal_min):
+        raise SearchLimit("the goal has no alternative whose tasks all have an agent")
+    start_pieces = frozenset(n for n, node in graph.nodes.items() if not node.hyperarcs)
+    start: State = (start_pieces, frozenset())
+    best_g: dict[State, float] = {start: 0.0}
+    parent: dict[State, tuple[State, str]] = {}
+    counter = itertools.count()
+    heap = [(space.heuristic(start_pieces), 0.0, next(counter), start)]
+    expansions = 0
+    while heap:
+        _, g, _, state = heapq.heappop(heap)
+        if g > best_g[state] + 1e-12:
+            continue
+        if state[0] == {graph.goal} and state[1] == space.forced:
+            chosen: list[str] = []
+            while state in parent:
+                state, arc_name = parent[state]
+                chosen.append(arc_name)
+            return chosen[::-1], expansions
+        expansions += 1
+        if expansions > max_expansions or (
+            expansions % 1024 == 0 and time.perf_counter() - started > time_limit
+        ):
+            raise SearchLimit(
+                f"A* stopped after {expansions} states and {time.perf_counter() - started:.1f} s "
+                "without reaching the goal; the AND/OR graph has too many partial assemblies for "
+                "it (use solver cpsat)"
+            )
+        for nxt, arc_name in space.successors(state):
+            cost = g + space.own[arc_name].cost
+            if cost < best_g.get(nxt, math.inf) - 1e-12:
+                best_g[nxt] = cost
+                parent[nxt] = (state, arc_name)
+                heapq.heappush(heap, (cost + space.heuristic(nxt[0]), cost, next(counter), nxt))
+    raise SearchLimit("A* exhausted the AND/OR graph without reaching the goal")
+
+
+def solve_astar(problem: Problem, *, time_limit: float = 30.0,
+                max_expansions: int = 5_000_000) -> RawSolution:
+    """The cost optimum by A*; SearchLimit when the time or the state budget runs out first."""
+    started = time.perf_counter()
+    own = _own_costs(problem)
+    chosen, expansions = _search(_Space.of(problem, own), started, time_limit, max_expansions)
+    schedule = _list_schedule(problem, chosen, own)
     steps = sum(problem.options[t][a].steps for t, (a, _) in schedule.items())
     # A* minimises the cost alone: the other objectives are what its schedule happens to give.
     levels = [Level(COST.name, steps, steps, True)] + [

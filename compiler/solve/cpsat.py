@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Mapping
+from functools import partial
 
 from ortools.sat.python import cp_model
 
@@ -61,115 +62,131 @@ def _longest_task_end(problem: Problem, scope: Scope) -> int:
     return max(problem.release_tick, pinned) + longest
 
 
-def solve_cpsat(
-    problem: Problem,
-    dp: DPResult,
-    objective: tuple[str, ...],
-    *,
-    time_limit: float,
-    workers: int,
-    seed: int,
-    deterministic: bool = True,
-    use_dp: bool = True,
-    work_limit: float | None = None,
-) -> RawSolution:
-    """The allocation and schedule of `problem` (module docstring).
-
-    `objective`: the levels in rank order (compiler.solve.objectives). `work_limit` bounds the
-    main search in CP-SAT's deterministic work units as well as in seconds: where it stops then
-    depends on the input alone, not on the machine's load (the benchmarks and the tests that need
-    a search cut short use it)."""
+def solve_cpsat(problem: Problem, dp: DPResult, objective: tuple[str, ...], *, time_limit: float,
+                workers: int, seed: int, deterministic: bool = True, use_dp: bool = True,
+                work_limit: float | None = None) -> RawSolution:
+    """The allocation and schedule of `problem` (module docstring); `objective`: the levels in
+    rank order (compiler.solve.objectives). `work_limit` bounds the main search in CP-SAT's
+    deterministic work units too: where it stops then depends on the input alone."""
     started = time.perf_counter()
+    kinds, fixed_first = _levels_to_search(objective, use_dp)
+    scope, chosen, candidates, greedy = _start(problem, dp, fixed_first, use_dp)
+    horizon = _fitting_horizon(problem, scope, greedy) if use_dp else _serial_horizon(
+        problem, scope)
+    proven = _proven_without_search(problem, dp, kinds, candidates, greedy, horizon) if (
+        fixed_first) else None
+    if proven is not None:
+        return RawSolution(chosen, greedy, "OPTIMAL", proven, time.perf_counter() - started,
+                           "dp+list-schedule", True)
+    searched = kinds[1:] if fixed_first else kinds
+    m, _ = _model(problem, scope, horizon, searched)
+    if use_dp:
+        m.hint(chosen, canonical_labels(problem, m.classes, greedy))
+    remaining = partial(_remaining, started, time_limit)
+    limits: dict[str, object] = {} if work_limit is None else {"max_deterministic_time": work_limit}
+    solver = _solver(workers, seed, remaining(), **limits)
+    name = solver.status_name(solver.solve(m.model))
+    method = ("dp+" if use_dp else "") + "cpsat"
+    if name in ("INFEASIBLE", "UNKNOWN") and use_dp:
+        return _greedy_answer(problem, dp, chosen, greedy, time.perf_counter() - started,
+                              kinds, _no_answer(name, time_limit, work_limit))
+    if name not in ("OPTIMAL", "FEASIBLE"):
+        raise RuntimeError(f"CP-SAT ended with status {name} without a plan to fall back on")
+    optimal = name == "OPTIMAL"
+    picked, raw = _read(m, solver)
+    notes = [] if optimal else [
+        f"CP-SAT stopped at the time limit ({time_limit:.3g} s) before proving the optimum: "
+        "the plan is the best found, the bound the best proven"]
+    reproducible = False
+    if optimal and deterministic:
+        tighter = len(searched) == 1 and searched[0].bounds_horizon
+        value = int(solver.objective_value)
+        again, note = _reproducible_pass(
+            problem, scope, value if tighter else horizon, searched, value, chosen,
+            greedy if use_dp else {}, seed, remaining, time_limit)
+        if again is not None:
+            (picked, raw), reproducible = again, True
+            method += " (reproducible pass)"
+        else:
+            notes.append(note)
+    elif not deterministic:
+        notes.append("the reproducible pass was not asked for")
+    schedule = left_shift(problem, picked, raw)
+    levels = [Level(k.name, k.of_schedule(problem, schedule), _dp_optimum(k, dp), True)
+              for k in kinds[:1] if fixed_first] + _searched_levels(
+        m, searched, problem, schedule, int(solver.best_objective_bound), optimal)
+    return RawSolution(picked, schedule, name, levels, time.perf_counter() - started, method,
+                       reproducible, notes)
+
+
+def _levels_to_search(objective: tuple[str, ...],
+                      use_dp: bool) -> tuple[tuple[Objective, ...], bool]:
+    """The levels, and whether the DP proves the first one's optimum (then CP-SAT searches
+    only the levels after it); when it does not, every level is searched and the objectives
+    not ranked break the ties."""
     kinds = ranked(objective)
-    fixed_first = use_dp and kinds[0].dp_optimum is not None
-    """The DP proved the first level's optimum: CP-SAT searches only the levels after it."""
-    if not fixed_first:
-        # Every level is searched; the objectives not ranked break the ties.
-        kinds = ranked(objective + tuple(n for n in OBJECTIVE_KINDS if n not in objective))
+    if use_dp and kinds[0].dp_optimum is not None:
+        return kinds, True
+    return ranked(objective + tuple(n for n in OBJECTIVE_KINDS if n not in objective)), False
+
+
+def _remaining(started: float, time_limit: float) -> float:
+    """Seconds CP-SAT may still use: the limit, less a margin for reading the answer."""
+    margin = min(0.5, 0.02 * time_limit)
+    return max(time_limit - margin - (time.perf_counter() - started), 0.01)
+
+
+def _start(problem: Problem, dp: DPResult, fixed_first: bool, use_dp: bool
+           ) -> tuple[Scope, list[str], Mapping[str, list[str]], Schedule]:
+    """The model's scope, the DP's tree, each task's candidate agents and the list schedule of
+    the tree (the hint, and the plan when CP-SAT gives none)."""
     scope = cost_first_scope(problem, dp) if fixed_first else full_scope(problem)
     chosen = dp.tree(problem)
     fixed = {t: a for h in chosen for t, a in dp.own[h].agents.items()}
     candidates: Mapping[str, list[str]] = (
         scope.candidates if use_dp else {t: [a] for t, a in fixed.items()}
     )
-    greedy = greedy_schedule(problem, chosen, candidates, fixed)
-    if use_dp:
-        # The greedy plan fits in its own makespan; every other optional interval of the scope
-        # must at least fit on its own, or its empty domain makes the whole model infeasible
-        # even when the interval is absent (found by hypothesis: a long task of an alternative
-        # not taken, longer than the greedy plan).
-        horizon = max(makespan_ticks(problem, greedy), _longest_task_end(problem, scope))
-        if fixed_first:
-            proven = _proven_without_search(problem, dp, kinds, candidates, greedy, horizon)
-            if proven is not None:
-                return RawSolution(chosen, greedy, "OPTIMAL", proven,
-                                   time.perf_counter() - started, "dp+list-schedule", True)
-    else:
-        horizon = _serial_horizon(problem, scope)
-    searched = kinds[1:] if fixed_first else kinds
-    m, goal = _model(problem, scope, horizon, searched)
-    if use_dp:
-        m.hint(chosen, canonical_labels(problem, m.classes, greedy))
+    return scope, chosen, candidates, greedy_schedule(problem, chosen, candidates, fixed)
 
-    def remaining() -> float:
-        """Seconds CP-SAT may still use: the limit, less a margin for reading the answer."""
-        margin = min(0.5, 0.02 * time_limit)
-        return max(time_limit - margin - (time.perf_counter() - started), 0.01)
 
-    limits: dict[str, object] = {} if work_limit is None else {"max_deterministic_time": work_limit}
-    solver = _solver(workers, seed, remaining(), **limits)
-    name = solver.status_name(solver.solve(m.model))
-    method = ("dp+" if use_dp else "") + "cpsat"
-    if name in ("INFEASIBLE", "UNKNOWN") and use_dp:
-        # The greedy plan is a solution of this model, so INFEASIBLE can only be a bug (ours or
-        # CP-SAT's); UNKNOWN means no plan within the time limit. Either way the plan is the
-        # greedy one, and it says so: status HEURISTIC, and why.
+def _fitting_horizon(problem: Problem, scope: Scope, greedy: Schedule) -> int:
+    """The greedy plan fits in its own makespan; every other optional interval of the scope
+    must at least fit on its own, or its empty domain makes the whole model infeasible even
+    when the interval is absent (found by hypothesis: a long task of an alternative not taken,
+    longer than the greedy plan)."""
+    return max(makespan_ticks(problem, greedy), _longest_task_end(problem, scope))
+
+
+def _reproducible_pass(
+    problem: Problem, scope: Scope, horizon: int, levels: tuple[Objective, ...], value: int,
+    chosen: list[str], greedy: Schedule, seed: int, remaining: Callable[[], float],
+    time_limit: float,
+) -> tuple[tuple[list[str], Schedule] | None, str]:
+    """`_reproduce` within its share of the time limit; without a plan, the note saying so."""
+    share = min(remaining(), max(REPRODUCE_FLOOR, REPRODUCE_SHARE * time_limit))
+    until = time.perf_counter() + share
+
+    def budget() -> float:
+        return max(min(remaining(), until - time.perf_counter()), 0.01)
+
+    found = _reproduce(problem, scope, horizon, levels, value, chosen, greedy, seed, budget)
+    return found, (f"the reproducible pass found no plan of the proven value within its share "
+                   f"of the time limit ({share:.1f} s): the plan is the first pass's, optimal "
+                   "but not reproducible (another run may return another optimal plan)")
+
+
+def _no_answer(name: str, time_limit: float, work_limit: float | None) -> str:
+    """Why the plan is the list schedule of the DP's tree: the greedy plan is a solution of the
+    model, so INFEASIBLE can only be a bug (ours or CP-SAT's); UNKNOWN means no plan within the
+    time limit. Either way the plan says so (status HEURISTIC, and why)."""
+    if name != "UNKNOWN":
         why = (f"CP-SAT answered {name} on a model that has a plan (the list schedule of the "
-               "cost-optimal tree): a bug in rolecast or in OR-Tools, please report it"
-               if name != "UNKNOWN" else
-               f"CP-SAT found no plan within the time limit ({time_limit:.3g} s"
+               "cost-optimal tree): a bug in rolecast or in OR-Tools, please report it")
+    else:
+        why = (f"CP-SAT found no plan within the time limit ({time_limit:.3g} s"
                + (f", work limit {work_limit:g}" if work_limit is not None else "") + ")")
-        return _greedy_answer(problem, dp, chosen, greedy, time.perf_counter() - started,
-                              kinds, f"{why}; the plan is the list schedule of the "
-                              "DP's cost-optimal tree, its makespan not optimised")
-    if name not in ("OPTIMAL", "FEASIBLE"):
-        raise RuntimeError(f"CP-SAT ended with status {name} without a plan to fall back on")
-    optimal = name == "OPTIMAL"
-    picked, raw = _read(m, solver)
-    notes: list[str] = []
-    if not optimal:
-        notes.append(f"CP-SAT stopped at the time limit ({time_limit:.3g} s) before proving the "
-                     "optimum: the plan is the best found, the bound the best proven")
-    reproducible = False
-    if optimal and deterministic:
-        value = int(solver.objective_value)
-        share = min(remaining(), max(REPRODUCE_FLOOR, REPRODUCE_SHARE * time_limit))
-        until = time.perf_counter() + share
-
-        def budget() -> float:
-            return max(min(remaining(), until - time.perf_counter()), 0.01)
-
-        tighter = len(searched) == 1 and searched[0].bounds_horizon
-        again = _reproduce(problem, scope, value if tighter else horizon, searched, value,
-                           chosen, greedy if use_dp else {}, seed, budget)
-        if again is not None:
-            picked, raw = again
-            reproducible = True
-            method += " (reproducible pass)"
-        else:
-            notes.append(f"the reproducible pass found no plan of the proven value within its "
-                         f"share of the time limit ({share:.1f} s): the plan is the first "
-                         "pass's, optimal but not reproducible (another run may return another "
-                         "optimal plan)")
-    elif not deterministic:
-        notes.append("the reproducible pass was not asked for")
-    schedule = left_shift(problem, picked, raw)
-    levels = [Level(k.name, k.of_schedule(problem, schedule), _dp_optimum(k, dp), True)
-              for k in kinds[:1] if fixed_first]
-    levels += _searched_levels(m, searched, problem, schedule, int(solver.best_objective_bound),
-                               optimal)
-    return RawSolution(picked, schedule, name, levels, time.perf_counter() - started, method,
-                       reproducible, notes)
+    return (f"{why}; the plan is the list schedule of the DP's cost-optimal tree, its makespan "
+            "not optimised")
 
 
 def _dp_optimum(kind: Objective, dp: DPResult) -> int:

@@ -114,24 +114,7 @@ def build_problem(
     pinned = dict(pinned or {})
     forbidden_set = frozenset(forbidden or ())
     agent_names = tuple(agents) if agents is not None else _agents_of(costs)
-    for task in graph.tasks:
-        if task not in costs.costs:
-            raise ValueError(f"the cost table has no row for task '{task}'")
-    for task, _agent in forbidden_set:
-        if task not in graph.tasks:
-            raise ValueError(f"forbidden pair names an unknown task '{task}'")
-    for task, (agent, start, end) in pinned.items():
-        if task not in graph.tasks:
-            raise ValueError(f"pinned task '{task}' is not a task of the graph")
-        if agent not in agent_names:
-            raise ValueError(f"pinned task '{task}' names an unknown agent '{agent}'")
-        if (task, agent) in forbidden_set:
-            raise ValueError(f"task '{task}' is pinned to '{agent}' and forbidden for it")
-        if costs.costs[task][agent].total is None:
-            raise ValueError(f"task '{task}' is pinned to '{agent}', who cannot do it")
-        if end < start:
-            raise ValueError(f"pinned task '{task}' ends before it starts")
-
+    _check_input(graph, costs, pinned, forbidden_set, agent_names)
     raw: dict[str, dict[str, tuple[str, int, float, int]]] = {}
     for task in graph.tasks:
         row = costs.costs[task]
@@ -170,6 +153,29 @@ def build_problem(
     )
     _check_pins(problem)
     return problem
+
+
+def _check_input(graph: AndOrGraph, costs: CostTable, pinned: Mapping[str, Pin],
+                 forbidden_set: frozenset[tuple[str, str]], agent_names: tuple[str, ...]) -> None:
+    """ValueError for a cost table without a task's row, or a pin or a forbidden pair that
+    names what the graph and the team do not have."""
+    for task in graph.tasks:
+        if task not in costs.costs:
+            raise ValueError(f"the cost table has no row for task '{task}'")
+    for task, _agent in forbidden_set:
+        if task not in graph.tasks:
+            raise ValueError(f"forbidden pair names an unknown task '{task}'")
+    for task, (agent, start, end) in pinned.items():
+        if task not in graph.tasks:
+            raise ValueError(f"pinned task '{task}' is not a task of the graph")
+        if agent not in agent_names:
+            raise ValueError(f"pinned task '{task}' names an unknown agent '{agent}'")
+        if (task, agent) in forbidden_set:
+            raise ValueError(f"task '{task}' is pinned to '{agent}' and forbidden for it")
+        if costs.costs[task][agent].total is None:
+            raise ValueError(f"task '{task}' is pinned to '{agent}', who cannot do it")
+        if end < start:
+            raise ValueError(f"pinned task '{task}' ends before it starts")
 
 
 def _agents_of(costs: CostTable) -> tuple[str, ...]:
