@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -49,7 +49,7 @@ from compiler.cost.hands import HandOption, merge_reasons, pick_hand
 from compiler.cost.protocol import Kinematics
 from compiler.cost.table import AgentTaskCost, CostTable, PathPoint, Reach, StepCost
 from compiler.language.skills import along_path
-from compiler.language.spec import Agent, Spec, Task
+from compiler.language.spec import Agent, SkillUse, Spec, Task
 
 
 @dataclass(frozen=True)
@@ -60,6 +60,49 @@ class _Score:
     v_steps: list[float]
     saturated: bool
     """V reached 1."""
+
+
+@dataclass
+class _Chain:
+    """A task's chain being priced with one set of TCPs: the option it builds, and the fatigue
+    segments and step ends of its torque profile so far."""
+
+    option: HandOption
+    agent: Agent
+    tcps: tuple[str, ...]
+    joints: tuple[str, ...]
+    """The agent's fatigue joints, in the profile's order."""
+    arm_set: set[str]
+    """The joints of the arms these TCPs end, whose torque a step keeps even at zero."""
+    segments: list[fatigue.Segment] = field(default_factory=list)
+    step_ends: list[int] = field(default_factory=list)
+    complete: bool = True
+
+    def fail(self, reason: str) -> None:
+        self.complete = False
+        self.option.reasons.append(reason)
+
+    def add_dexterity(self, pose: str | None, r: int, n: int, d: float) -> None:
+        """The dexterity term of a pose of the chain (eq. 7), or why there is none."""
+        if d <= 0:
+            self.option.dexterity = None
+            self.option.reasons.append(
+                f"pose {pose} unreachable for {self.agent.name}{{hand}} (R = 0 of N = {n})")
+        elif self.option.dexterity is not None:
+            self.option.dexterity += self.agent.weights.dexterity * abs(math.log(d))
+
+    def add_segment(self, duration: float, tau: dict[str, float]) -> float:
+        """A constant-torque stretch of the profile; the largest |tau| in it."""
+        index = {j: k for k, j in enumerate(self.joints)}
+        vector = np.zeros(len(self.joints))
+        for joint, value in tau.items():
+            vector[index[joint]] = value
+        self.segments.append(fatigue.Segment(duration, tuple(float(v) for v in vector)))
+        return float(np.abs(vector).max()) if vector.size else 0.0
+
+    def end_step(self, step: StepCost) -> None:
+        self.step_ends.append(len(self.segments) - 1)
+        self.option.steps.append(step)
 
 
 class CostBuilder:
@@ -166,100 +209,81 @@ class CostBuilder:
     def _evaluate(self, task: Task, agent: Agent, tcps: tuple[str, ...]) -> HandOption:
         """The chain done with these TCPs: D of each pose, the posture at every target, the
         torque profile."""
-        option = HandOption(tcps, self._label(agent, tcps))
         params = self.parameters[agent.name]
-        index = {j: k for k, j in enumerate(params.joints)}
         arms = tuple(self.kin.arm_joints(agent.name, t) for t in tcps)
-        arm_set = {j for arm in arms for j in arm}
-        segments: list[fatigue.Segment] = []
-        step_ends: list[int] = []
-        complete = True
+        chain = _Chain(HandOption(tcps, self._label(agent, tcps)), agent, tcps, params.joints,
+                       {j for arm in arms for j in arm})
         for k, use in enumerate(task.chain):
             load = load_mass(use, self.spec, self.graph)
             force = use.force or 0.0
             stats = self._reach_stats(agent, use.pose, tcps) if use.pose is not None else None
             if stats is not None:
-                r, n, d = stats
-                if d <= 0:
-                    option.dexterity = None
-                    option.reasons.append(
-                        f"pose {use.pose} unreachable for {agent.name}{{hand}} (R = 0 of N = {n})")
-                elif option.dexterity is not None:
-                    option.dexterity += agent.weights.dexterity * abs(math.log(d))
+                chain.add_dexterity(use.pose, *stats)
             here = targets(self.spec, task.chain, k)
+            bare = StepCost(skill=use.skill, pose=use.pose, duration=use.nominal_duration,
+                            load=load, force=force)
             if not here:
                 if load > 0.0 or force > 0.0:
-                    complete = False
-                    option.reasons.append(
-                        f"{use.skill} in {task.name} has no pose to hold its load at")
-                segments.append(fatigue.Segment(use.nominal_duration,
-                                                tuple(0.0 for _ in params.joints)))
-                step_ends.append(len(segments) - 1)
-                option.steps.append(StepCost(skill=use.skill, pose=use.pose,
-                                             duration=use.nominal_duration, load=load,
-                                             force=force))
-                continue
-            if option.dexterity is None:
+                    chain.fail(f"{use.skill} in {task.name} has no pose to hold its load at")
+                chain.segments.append(fatigue.Segment(use.nominal_duration,
+                                                      tuple(0.0 for _ in params.joints)))
+                chain.end_step(bare)
+            elif chain.option.dexterity is None:
                 # A pose of the chain is out of reach with this hand: the option is infinite
                 # for that reason, and its configurations would explain nothing more.
-                complete = False
-                option.steps.append(StepCost(skill=use.skill, pose=use.pose,
-                                             duration=use.nominal_duration, load=load,
-                                             force=force))
-                step_ends.append(len(segments) - 1)
+                chain.complete = False
+                chain.end_step(bare)
+            else:
+                self._held(chain, use, here, bare)
+        if chain.complete:
+            profile = fatigue.Profile(params.joints, tuple(chain.segments))
+            chain.option.effort = TaskEffort(profile, arms, tuple(chain.step_ends))
+        return chain.option
+
+    def _held(self, chain: _Chain, use: SkillUse, here: list[Target], bare: StepCost) -> None:
+        """A step at its targets (a pose, or a path's points): the posture and torque at each,
+        the fatigue segment of each, and the step's worst torque kept for the plan."""
+        agent, tcps, load, force = chain.agent, chain.tcps, bare.load, bare.force
+        share = use.nominal_duration / len(here)
+        worst: tuple[float, Reach | None, dict[str, float]] = (-1.0, None, {})
+        path: list[PathPoint] = []
+        missing_points: list[int] = []
+        for target in here:
+            found = self._posture(agent, target, tcps, load, force)
+            if found is None:
+                missing_points.append(target.index)
                 continue
-            share = use.nominal_duration / len(here)
-            worst: tuple[float, Reach | None, dict[str, float]] = (-1.0, None, {})
-            path: list[PathPoint] = []
-            missing_points: list[int] = []
-            for target in here:
-                found = self._posture(agent, target, tcps, load, force)
-                if found is None:
-                    missing_points.append(target.index)
-                    continue
-                q, count, score = found
-                tau = self.kin.torques(agent.name, q, tcps, load, force)
-                kept = {j: v for j, v in tau.items() if j in arm_set or v != 0.0}
-                over = torque_over_limit(tau, self._limits(agent.name))
-                if over is not None:
-                    complete = False
-                    where = (f"pose {target.pose}" if target.pose is not None
-                             else f"path point {target.index} of {target.count}")
-                    joint, value, limit = over
-                    option.reasons.append(
-                        f"{use.skill} at {where} needs {value:.4g} Nm at {joint}, over its "
-                        f"effort limit of {limit:g} Nm, for {agent.name}{{hand}}")
-                vector = np.zeros(len(params.joints))
-                for joint, value in tau.items():
-                    vector[index[joint]] = value
-                segments.append(fatigue.Segment(share, tuple(float(v) for v in vector)))
-                size = float(np.abs(vector).max()) if vector.size else 0.0
-                r, n, d = self._reach_stats(agent, target.pose, tcps) if target.pose else (
-                    0, 0, 0.0)
-                reach = Reach(R=r, N=n, D=d, hand=option.label if (
-                    self.kin.hand(agent.name, tcps[0]) is not None) else None, q=q,
-                    tcp=tcps[0], tcps=list(tcps), postures=count, static_effort=score)
-                if size > worst[0]:
-                    worst = (size, reach, kept)
-                if along_path(use.skill) and use.pose is None:
-                    path.append(PathPoint(position=list(target.position),
-                                          rpy=as_list(rpy_of(target.rotation)),
-                                          duration=share, q=q, tau=kept))
-            if missing_points:
-                complete = False
-                option.reasons.extend(missing_reasons(self.kin, self.spec, use, agent, tcps,
-                                                      here, missing_points))
-            step_ends.append(len(segments) - 1)
-            reach_kept = worst[1]
-            if reach_kept is not None and along_path(use.skill) and use.pose is None:
-                reach_kept = None  # a path has no D of its own; its points are in `path`
-            option.steps.append(StepCost(
-                skill=use.skill, pose=use.pose, duration=use.nominal_duration, load=load,
-                force=force, reach=reach_kept, tau=worst[2], path=path))
-        if complete:
-            profile = fatigue.Profile(params.joints, tuple(segments))
-            option.effort = TaskEffort(profile, arms, tuple(step_ends))
-        return option
+            q, count, score = found
+            tau = self.kin.torques(agent.name, q, tcps, load, force)
+            kept = {j: v for j, v in tau.items() if j in chain.arm_set or v != 0.0}
+            over = torque_over_limit(tau, self._limits(agent.name))
+            if over is not None:
+                where = (f"pose {target.pose}" if target.pose is not None
+                         else f"path point {target.index} of {target.count}")
+                joint, value, limit = over
+                chain.fail(f"{use.skill} at {where} needs {value:.4g} Nm at {joint}, over its "
+                           f"effort limit of {limit:g} Nm, for {agent.name}{{hand}}")
+            size = chain.add_segment(share, tau)
+            r, n, d = self._reach_stats(agent, target.pose, tcps) if target.pose else (0, 0, 0.0)
+            reach = Reach(R=r, N=n, D=d, hand=chain.option.label if (
+                self.kin.hand(agent.name, tcps[0]) is not None) else None, q=q,
+                tcp=tcps[0], tcps=list(tcps), postures=count, static_effort=score)
+            if size > worst[0]:
+                worst = (size, reach, kept)
+            if along_path(use.skill) and use.pose is None:
+                path.append(PathPoint(position=list(target.position),
+                                      rpy=as_list(rpy_of(target.rotation)),
+                                      duration=share, q=q, tau=kept))
+        if missing_points:
+            chain.complete = False
+            chain.option.reasons.extend(missing_reasons(self.kin, self.spec, use, agent, tcps,
+                                                        here, missing_points))
+        reach_kept = worst[1]
+        if reach_kept is not None and along_path(use.skill) and use.pose is None:
+            reach_kept = None  # a path has no D of its own; its points are in `path`
+        chain.end_step(StepCost(skill=use.skill, pose=use.pose, duration=use.nominal_duration,
+                                load=load, force=force, reach=reach_kept, tau=worst[2],
+                                path=path))
 
     def _limits(self, agent: str) -> dict[str, float]:
         """The effort limits of the agent's tracked joints, read once per agent."""
