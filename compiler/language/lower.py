@@ -13,6 +13,7 @@ from __future__ import annotations
 import hashlib
 import os
 from collections.abc import Callable, Iterable
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TypeVar
 
@@ -39,6 +40,18 @@ from compiler.language.spec import (
 from compiler.language.values import Lowering, first_name, string_of, tokens_of, trees_of
 
 T = TypeVar("T")
+
+
+@dataclass
+class _Declarations:
+    """What the modules declare, gathered in one pass."""
+
+    poses: dict[str, Pose] = field(default_factory=dict)
+    parts: dict[str, Part] = field(default_factory=dict)
+    types: dict[str, AgentType] = field(default_factory=dict)
+    agent_trees: list[tuple[Tree, str]] = field(default_factory=list)
+    assemblies: list[tuple[Tree, str]] = field(default_factory=list)
+    settings_trees: list[tuple[Tree, str]] = field(default_factory=list)
 
 
 class SpecLowering(Lowering):
@@ -81,46 +94,76 @@ class SpecLowering(Lowering):
 
     def lower(self) -> Spec:
         self.declare_all()
-        poses: dict[str, Pose] = {}
-        parts: dict[str, Part] = {}
-        types: dict[str, AgentType] = {}
-        agent_trees: list[tuple[Tree, str]] = []
-        assemblies: list[tuple[Tree, str]] = []
-        settings_trees: list[tuple[Tree, str]] = []
+        found = self._declarations()
+        agents: dict[str, Agent] = {}
+        for tree, file in found.agent_trees:
+            agent = self.agent_lowering.agent(tree, file, found.types)
+            if agent is not None:
+                agents.setdefault(agent.name, agent)
+        main = self.modules[-1]
+        self._check_one_each(found)
+        settings = (self.settings_lowering.settings(*found.settings_trees[0])
+                    if found.settings_trees else Settings())
+        assembly = (
+            self.assembly_lowering.assembly(*found.assemblies[0])
+            if found.assemblies
+            else Assembly(name="", feeds=(), joins=(), span=Span.start_of(main.display))
+        )
+        self.errors.raise_if_any()
+        digest = hashlib.sha256()
+        for module in reversed(self.modules):
+            digest.update(module.data)
+        return Spec(
+            path=main.display,
+            sha256=digest.hexdigest(),
+            files=tuple(m.display for m in reversed(self.modules)),
+            poses=found.poses, parts=found.parts, types=found.types, agents=agents,
+            assembly=assembly, settings=settings,
+            warnings=tuple(
+                SpecWarning(span=d.span, message=d.message, hints=d.hints)
+                for d in sorted(self.errors.warnings, key=Diagnostic.sort_key)
+            ),
+        )
+
+    def _declarations(self) -> _Declarations:
+        """Every declaration of every module, the first of each name kept (a second is an
+        error the declaration pass already reported); agents, assemblies and settings are
+        lowered once every type is known."""
+        found = _Declarations()
         main = self.modules[-1]
         for module in self.modules:
             file = module.display
             for item in trees_of(module.tree.children):
                 if item.data == "pose_decl":
                     pose = self.pose(item, file)
-                    poses.setdefault(pose.name, pose)
+                    found.poses.setdefault(pose.name, pose)
                 elif item.data == "part_decl":
                     part = self.part(item, file)
                     if part is not None:
-                        parts.setdefault(part.name, part)
+                        found.parts.setdefault(part.name, part)
                 elif item.data == "type_decl":
                     agent_type = self.agent_lowering.agent_type(item, file)
-                    types.setdefault(agent_type.name, agent_type)
+                    found.types.setdefault(agent_type.name, agent_type)
                 elif item.data == "agent_decl":
-                    agent_trees.append((item, file))
+                    found.agent_trees.append((item, file))
                 elif item.data == "assembly_decl":
-                    assemblies.append((item, file))
+                    found.assemblies.append((item, file))
                 elif item.data == "settings_decl":
                     if module is not main:
                         self.errors.error(
                             span_of(item, file),
                             "settings belong in the main spec, not in an imported module",
                         )
-                    settings_trees.append((item, file))
-        agents: dict[str, Agent] = {}
-        for tree, file in agent_trees:
-            agent = self.agent_lowering.agent(tree, file, types)
-            if agent is not None:
-                agents.setdefault(agent.name, agent)
-        main_span = Span.start_of(main.display)
-        # A file without an assembly is a module (agent types, a shared cell): it is checked on
-        # its own terms and has an empty AND/OR graph. An assembly needs a team.
-        if assemblies and not agent_trees:
+                    found.settings_trees.append((item, file))
+        return found
+
+    def _check_one_each(self, found: _Declarations) -> None:
+        """One assembly, with a team; one settings block.
+
+        A file without an assembly is a module (agent types, a shared cell): it is checked on
+        its own terms and has an empty AND/OR graph. An assembly needs a team."""
+        assemblies = found.assemblies
+        if assemblies and not found.agent_trees:
             tree, file = assemblies[0]
             self.errors.error(
                 span_of(tokens_of(tree.children)[0], file),
@@ -133,30 +176,8 @@ class SpecLowering(Lowering):
                 "a spec has exactly one assembly",
                 notes=[(span_of(assemblies[0][0], assemblies[0][1]), "the first assembly is here")],
             )
-        for tree, file in settings_trees[1:]:
+        for tree, file in found.settings_trees[1:]:
             self.errors.error(span_of(tree, file), "settings are given twice")
-        settings = (self.settings_lowering.settings(*settings_trees[0]) if settings_trees
-                    else Settings())
-        assembly = (
-            self.assembly_lowering.assembly(*assemblies[0])
-            if assemblies
-            else Assembly(name="", feeds=(), joins=(), span=main_span)
-        )
-        self.errors.raise_if_any()
-        digest = hashlib.sha256()
-        for module in reversed(self.modules):
-            digest.update(module.data)
-        return Spec(
-            path=main.display,
-            sha256=digest.hexdigest(),
-            files=tuple(m.display for m in reversed(self.modules)),
-            poses=poses, parts=parts, types=types, agents=agents, assembly=assembly,
-            settings=settings,
-            warnings=tuple(
-                SpecWarning(span=d.span, message=d.message, hints=d.hints)
-                for d in sorted(self.errors.warnings, key=Diagnostic.sort_key)
-            ),
-        )
 
     def pose(self, tree: Tree, file: str) -> Pose:
         name = tokens_of(tree.children)[0]

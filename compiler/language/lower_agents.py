@@ -65,20 +65,7 @@ class AgentLowering(Lowering):
             elif f.data == "body":
                 if kind == "robot":
                     self.errors.error(span, "`body` is for humans; a robot's model is its urdf")
-                height = self.quantity(subtrees[0], file, ("length",), "body height")
-                mass = self.quantity(subtrees[1], file, ("mass",), "body mass")
-                (low_h, high_h), (low_m, high_m) = HEIGHT_RANGE_M, MASS_RANGE_KG
-                if height is not None and not low_h <= height <= high_h:
-                    self.errors.error(
-                        span_of(subtrees[0], file),
-                        f"body height must be between {low_h:.1f} m and {high_h:.1f} m",
-                    )
-                if mass is not None and not low_m <= mass <= high_m:
-                    self.errors.error(
-                        span_of(subtrees[1], file),
-                        f"body mass must be between {low_m:g} kg and {high_m:g} kg",
-                    )
-                values["body"] = Body(height=height or BODY_HEIGHT, mass=mass or BODY_MASS)
+                values["body"] = self.body(subtrees, file)
             elif f.data == "base":
                 values["base"] = self.placement(subtrees[0], subtrees[1:], file, "base")
                 spans["base"] = span
@@ -89,10 +76,7 @@ class AgentLowering(Lowering):
             elif f.data == "skills":
                 values["skills"] = self.skills(tokens, file)
             elif f.data == "capacity":
-                capacity = [self.quantity(q, file, ("number",), "capacity") for q in subtrees]
-                for q, value in zip(subtrees, capacity, strict=True):
-                    self.positive(value, span_of(q, file), "capacity")
-                values["capacity"] = tuple(c if c is not None else 1.0 for c in capacity)
+                values["capacity"] = self.capacity(subtrees, file)
             elif f.data == "recovery":
                 recovery = self.quantity(subtrees[0], file, ("number", "torque"), "recovery")
                 self.positive(recovery, span, "recovery", zero_ok=True)
@@ -106,6 +90,30 @@ class AgentLowering(Lowering):
                 self.positive(payload, span_of(subtrees[0], file), "payload")
                 values["payload"] = payload
         return AgentFields(**values, spans=spans)
+
+    def body(self, subtrees: list[Tree], file: str) -> Body:
+        """`body 1.75 m 78 kg`: within the range the anthropometric tables cover."""
+        height = self.quantity(subtrees[0], file, ("length",), "body height")
+        mass = self.quantity(subtrees[1], file, ("mass",), "body mass")
+        (low_h, high_h), (low_m, high_m) = HEIGHT_RANGE_M, MASS_RANGE_KG
+        if height is not None and not low_h <= height <= high_h:
+            self.errors.error(
+                span_of(subtrees[0], file),
+                f"body height must be between {low_h:.1f} m and {high_h:.1f} m",
+            )
+        if mass is not None and not low_m <= mass <= high_m:
+            self.errors.error(
+                span_of(subtrees[1], file),
+                f"body mass must be between {low_m:g} kg and {high_m:g} kg",
+            )
+        return Body(height=height or BODY_HEIGHT, mass=mass or BODY_MASS)
+
+    def capacity(self, subtrees: list[Tree], file: str) -> tuple[float, ...]:
+        """C_i of eq. (5), one for all joints or one per joint; each positive."""
+        capacity = [self.quantity(q, file, ("number",), "capacity") for q in subtrees]
+        for q, value in zip(subtrees, capacity, strict=True):
+            self.positive(value, span_of(q, file), "capacity")
+        return tuple(c if c is not None else 1.0 for c in capacity)
 
     def skills(self, tokens: list[Token], file: str) -> tuple[str, ...]:
         names = [str(t) for t in tokens]

@@ -28,6 +28,25 @@ from compiler.language.spec import (
 )
 from compiler.language.values import Lowering, string_of, tokens_of, trees_of
 
+MODIFIER_FIELDS = {
+    "subject_part": "part",
+    "subject_label": "label",
+    "relation": "other",
+    "at": "pose",
+    "for_": "duration",
+    "force": "force",
+    "load": "load",
+    "both_hands": "both_hands",
+}
+"""The SkillUse field each modifier of a skill use sets (keyed by the grammar's rule)."""
+
+MODIFIER_QUANTITIES = {
+    "for_": ("time", "duration"),
+    "force": ("force", "force"),
+    "load": ("mass", "load"),
+}
+"""The modifiers whose value is a quantity: its dimension and its name in messages."""
+
 
 class AssemblyLowering(Lowering):
     """`assembly NAME { feed ... join ... }`."""
@@ -145,19 +164,9 @@ class AssemblyLowering(Lowering):
             )
         values: dict[str, Any] = {}
         spans: dict[str, Span] = {}
-        node_kinds = ("part", "subassembly")
         for sub in trees_of(tree.children):
             sub_span = span_of(sub, file)
-            key = {
-                "subject_part": "part",
-                "subject_label": "label",
-                "relation": "other",
-                "at": "pose",
-                "for_": "duration",
-                "force": "force",
-                "load": "load",
-                "both_hands": "both_hands",
-            }[sub.data]
+            key = MODIFIER_FIELDS[sub.data]
             if key in spans or (key == "label" and "part" in spans):
                 self.errors.error(
                     sub_span,
@@ -166,41 +175,49 @@ class AssemblyLowering(Lowering):
                 )
                 continue
             spans[key] = sub_span
-            tokens = tokens_of(sub.children)
-            if sub.data == "subject_part":
-                values["part"] = str(tokens[0])
-                self.names.check(str(tokens[0]), sub_span, node_kinds, self.errors)
-            elif sub.data == "subject_label":
-                values["label"] = string_of(tokens[0])
-            elif sub.data == "relation":
-                values["relation"] = str(tokens_of(trees_of(sub.children)[0].children)[0])
-                values["other"] = str(tokens[0])
-                self.names.check(str(tokens[0]), span_of(tokens[0], file), node_kinds, self.errors)
-            elif sub.data == "both_hands":
-                values["both_hands"] = True
-            elif sub.data == "at":
-                values["pose"] = str(tokens[0])
-                self.names.check(str(tokens[0]), span_of(tokens[0], file), ("pose",), self.errors)
-                if along_path(skill_name):
-                    self.errors.error(
-                        sub_span,
-                        f"{skill_name} has no pose of its own",
-                        "its path runs from the previous pose to the next",
-                    )
+            if sub.data in MODIFIER_QUANTITIES:
+                values[key] = self._modifier_quantity(skill_name, sub, file)
             else:
-                quantity = trees_of(sub.children)[0]
-                dimension, what = {
-                    "for_": ("time", "duration"),
-                    "force": ("force", "force"),
-                    "load": ("mass", "load"),
-                }[sub.data]
-                value = self.quantity(quantity, file, (dimension,), what)
-                self.positive(value, span_of(quantity, file), what, zero_ok=sub.data != "for_")
-                values[key] = value
-                if sub.data == "force" and skill_name in SKILLS and skill_name not in FORCE_SKILLS:
-                    self.errors.error(
-                        sub_span,
-                        f"{skill_name} applies no force",
-                        "force goes with " + ", ".join(sorted(FORCE_SKILLS)),
-                    )
+                self._modifier_word(skill_name, sub, file, values)
         return SkillUse(skill=skill_name, span=span, spans=spans, **values)
+
+    def _modifier_word(self, skill_name: str, sub: Tree, file: str,
+                       values: dict[str, Any]) -> None:
+        """The subject, the relation to another node, `both hands` or the pose of a use."""
+        sub_span = span_of(sub, file)
+        tokens = tokens_of(sub.children)
+        node_kinds = ("part", "subassembly")
+        if sub.data == "subject_part":
+            values["part"] = str(tokens[0])
+            self.names.check(str(tokens[0]), sub_span, node_kinds, self.errors)
+        elif sub.data == "subject_label":
+            values["label"] = string_of(tokens[0])
+        elif sub.data == "relation":
+            values["relation"] = str(tokens_of(trees_of(sub.children)[0].children)[0])
+            values["other"] = str(tokens[0])
+            self.names.check(str(tokens[0]), span_of(tokens[0], file), node_kinds, self.errors)
+        elif sub.data == "both_hands":
+            values["both_hands"] = True
+        else:  # at
+            values["pose"] = str(tokens[0])
+            self.names.check(str(tokens[0]), span_of(tokens[0], file), ("pose",), self.errors)
+            if along_path(skill_name):
+                self.errors.error(
+                    sub_span,
+                    f"{skill_name} has no pose of its own",
+                    "its path runs from the previous pose to the next",
+                )
+
+    def _modifier_quantity(self, skill_name: str, sub: Tree, file: str) -> float | None:
+        """`for`, `force` or `load`: the value in SI units, None after an error at it."""
+        quantity = trees_of(sub.children)[0]
+        dimension, what = MODIFIER_QUANTITIES[sub.data]
+        value = self.quantity(quantity, file, (dimension,), what)
+        self.positive(value, span_of(quantity, file), what, zero_ok=sub.data != "for_")
+        if sub.data == "force" and skill_name in SKILLS and skill_name not in FORCE_SKILLS:
+            self.errors.error(
+                span_of(sub, file),
+                f"{skill_name} applies no force",
+                "force goes with " + ", ".join(sorted(FORCE_SKILLS)),
+            )
+        return value

@@ -47,7 +47,34 @@ def build_plan(spec: Spec, graph: AndOrGraph, costs: CostTable, solution: Soluti
     TCPs and tracked joints); without it (a table from elsewhere) those keys stay empty.
     """
     table = solution.costs if solution.fatigue == "accumulated" else costs
-    agents = [
+    agents = _agents(spec, builder)
+    known = {a.name for a in agents}
+    hyperarcs = _hyperarcs(graph, solution)
+    tasks = _tasks(graph, table, solution, known)
+    settings = spec.settings
+    return Plan(
+        spec=SpecRef(path=spec.path, sha256=spec.sha256),
+        agents=agents,
+        goal=graph.goal,
+        nodes=[PlanNode(name=n.name, parts=sorted(n.parts), hyperarcs=list(n.hyperarcs))
+               for n in (graph.nodes[k] for k in graph.topological_nodes())],
+        hyperarcs=hyperarcs,
+        tasks=tasks,
+        objective=PlanObjective(cost=solution.cost, makespan=solution.makespan),
+        solver=_solver(solution),
+        poses=[PlanPose(name=name, position=list(pose.placement.position),
+                        rpy=list(pose.placement.rpy) if pose.oriented else None)
+               for name, pose in spec.poses.items()],
+        physics=PlanPhysics(effort=settings.effort, gravity=GRAVITY, reach=PlanReachSettings(
+            radius=settings.reach_radius, samples=settings.samples, step=settings.step,
+            seed=settings.seed)),
+        reach_sources=_reach_sources(builder),
+    )
+
+
+def _agents(spec: Spec, builder: CostBuilder | None) -> list[PlanAgent]:
+    """The team as the spec declares it, with what verify's physical checks need."""
+    return [
         PlanAgent(
             name=a.name, kind=a.kind, type=a.type,
             urdf=display_path(a.urdf) if a.urdf else None, capacity=list(a.capacity),
@@ -60,7 +87,10 @@ def build_plan(spec: Spec, graph: AndOrGraph, costs: CostTable, solution: Soluti
         )
         for a in spec.agents.values()
     ]
-    known = {a.name for a in agents}
+
+
+def _hyperarcs(graph: AndOrGraph, solution: Solution) -> list[PlanHyperarc]:
+    """Every hyperarc, chosen or not, with its own cost (or why it has none)."""
     chosen = set(solution.chosen)
     hyperarcs = []
     for name, arc in graph.hyperarcs.items():
@@ -72,6 +102,13 @@ def build_plan(spec: Spec, graph: AndOrGraph, costs: CostTable, solution: Soluti
             "cost": cost, "reason": solution.blocked.get(name) if cost is None else None,
             "subtree_cost": solution.subtree_cost.get(name),
         }))
+    return hyperarcs
+
+
+def _tasks(graph: AndOrGraph, table: CostTable, solution: Solution,
+           known: set[str]) -> list[PlanTask]:
+    """Every task with its agent and times (where the plan does it) and its costs for every
+    agent: the numbers that explain the allocation."""
     tasks = []
     for name, node in graph.tasks.items():
         row = table.costs[name]
@@ -87,34 +124,21 @@ def build_plan(spec: Spec, graph: AndOrGraph, costs: CostTable, solution: Soluti
             end=done.end if done else None, pinned=done.pinned if done else False,
             costs=dict(row),
         ))
+    return tasks
+
+
+def _solver(solution: Solution) -> PlanSolver:
+    """What the solver proved, and how."""
     levels = [PlanLevel(**lv.model_dump()) for lv in solution.levels]
-    settings = spec.settings
-    return Plan(
-        spec=SpecRef(path=spec.path, sha256=spec.sha256),
-        agents=agents,
-        goal=graph.goal,
-        nodes=[PlanNode(name=n.name, parts=sorted(n.parts), hyperarcs=list(n.hyperarcs))
-               for n in (graph.nodes[k] for k in graph.topological_nodes())],
-        hyperarcs=hyperarcs,
-        tasks=tasks,
-        objective=PlanObjective(cost=solution.cost, makespan=solution.makespan),
-        solver=PlanSolver(
-            name=solution.solver, status=solution.status, bound=solution.bound,
-            gap=solution.gap, wall_s=solution.wall_s, method=solution.method,
-            objective=list(solution.objective), levels=levels,
-            reproducible=solution.reproducible, workers=solution.workers, seed=solution.seed,
-            time_resolution=solution.time_resolution, cost_resolution=solution.cost_resolution,
-            fatigue=solution.fatigue, iterations=solution.iterations,
-            converged=solution.converged, converged_reason=solution.converged_reason,
-            notes=list(solution.notes),
-        ),
-        poses=[PlanPose(name=name, position=list(pose.placement.position),
-                        rpy=list(pose.placement.rpy) if pose.oriented else None)
-               for name, pose in spec.poses.items()],
-        physics=PlanPhysics(effort=settings.effort, gravity=GRAVITY, reach=PlanReachSettings(
-            radius=settings.reach_radius, samples=settings.samples, step=settings.step,
-            seed=settings.seed)),
-        reach_sources=_reach_sources(builder),
+    return PlanSolver(
+        name=solution.solver, status=solution.status, bound=solution.bound,
+        gap=solution.gap, wall_s=solution.wall_s, method=solution.method,
+        objective=list(solution.objective), levels=levels,
+        reproducible=solution.reproducible, workers=solution.workers, seed=solution.seed,
+        time_resolution=solution.time_resolution, cost_resolution=solution.cost_resolution,
+        fatigue=solution.fatigue, iterations=solution.iterations,
+        converged=solution.converged, converged_reason=solution.converged_reason,
+        notes=list(solution.notes),
     )
 
 
