@@ -57,6 +57,32 @@ def read_urdf(path: str | Path) -> str:
         raise ModelError(f"cannot read URDF file {file}: {error.reason}") from None
 
 
+def _revolute_or_checked(joint: ET.Element, source: str) -> bool:
+    """A continuous joint made revolute over CONTINUOUS_RANGE; a joint we cannot use refused.
+    True for a joint that moves."""
+    name, kind = joint.get("name", "?"), joint.get("type", "")
+    if kind in UNSUPPORTED:
+        raise ModelError(
+            f"{source}: joint '{name}' is of type '{kind}'",
+            "rolecast handles revolute, continuous, prismatic and fixed joints",
+        )
+    if kind == "continuous":
+        joint.set("type", "revolute")
+        limit = joint.find("limit")
+        if limit is None:
+            limit = ET.SubElement(joint, "limit", effort="0", velocity="0")
+        limit.set("lower", repr(-CONTINUOUS_RANGE))
+        limit.set("upper", repr(CONTINUOUS_RANGE))
+    elif kind in ("revolute", "prismatic") and joint.find("limit") is None:
+        raise ModelError(
+            f"{source}: {kind} joint '{name}' has no <limit>",
+            'add <limit lower="..." upper="..." effort="..." velocity="..."/>',
+        )
+    if kind in MOVABLE:
+        _check_motion(joint, name, kind, source)
+    return kind in MOVABLE
+
+
 def clean_urdf(text: str, source: str = "URDF") -> str:
     """The URDF with no geometry, its continuous joints made revolute, checked for what we need.
 
@@ -89,29 +115,7 @@ def clean_urdf(text: str, source: str = "URDF") -> str:
         for child in [c for c in link if c.tag in ("visual", "collision")]:
             link.remove(child)
     _check_tree(root, source)
-    movable = 0
-    for joint in root.iter("joint"):
-        name, kind = joint.get("name", "?"), joint.get("type", "")
-        if kind in UNSUPPORTED:
-            raise ModelError(
-                f"{source}: joint '{name}' is of type '{kind}'",
-                "rolecast handles revolute, continuous, prismatic and fixed joints",
-            )
-        if kind == "continuous":
-            joint.set("type", "revolute")
-            limit = joint.find("limit")
-            if limit is None:
-                limit = ET.SubElement(joint, "limit", effort="0", velocity="0")
-            limit.set("lower", repr(-CONTINUOUS_RANGE))
-            limit.set("upper", repr(CONTINUOUS_RANGE))
-        elif kind in ("revolute", "prismatic") and joint.find("limit") is None:
-            raise ModelError(
-                f"{source}: {kind} joint '{name}' has no <limit>",
-                'add <limit lower="..." upper="..." effort="..." velocity="..."/>',
-            )
-        if kind in MOVABLE:
-            _check_motion(joint, name, kind, source)
-        movable += kind in MOVABLE
+    movable = sum(_revolute_or_checked(joint, source) for joint in root.iter("joint"))
     if movable == 0:
         raise ModelError(
             f"{source}: robot '{root.get('name', '?')}' has no movable joints",

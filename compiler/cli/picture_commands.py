@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import sys
 import time
+from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -70,16 +71,7 @@ def cmd_view(args: argparse.Namespace) -> int:
     from compiler.plan import PlanFileError
 
     target = args.target
-    if target == "-" or Path(target).is_dir():
-        raise UsageError(f"{target} is not a spec or plan file")
-    if not Path(target).is_file():
-        what = "spec" if Path(target).suffix == ".asm" else "plan"
-        raise UsageError(f"no such {what} file: {target}")
-    if Path(target).suffix == ".asm":
-        from compiler.andor.load import load_spec
-        from compiler.language.spec import require_assembly
-
-        require_assembly(load_spec(target, args.include), target)  # a module has no cell
+    _check_view_target(target, args.include)
     from compiler.pictures.localhost import PortError, bind
 
     try:  # before the compile: a port that cannot be had is said in a second, not a minute
@@ -117,6 +109,27 @@ def cmd_view(args: argparse.Namespace) -> int:
         import webbrowser
 
         webbrowser.open(url)
+    _serve_until_stopped(server, stopping)
+    return ExitCode.OK
+
+
+def _check_view_target(target: str, include: Sequence[str]) -> None:
+    """UsageError for what is no spec or plan file; SpecError for a spec that is a module (it
+    has no cell) or does not load."""
+    if target == "-" or Path(target).is_dir():
+        raise UsageError(f"{target} is not a spec or plan file")
+    if not Path(target).is_file():
+        what = "spec" if Path(target).suffix == ".asm" else "plan"
+        raise UsageError(f"no such {what} file: {target}")
+    if Path(target).suffix == ".asm":
+        from compiler.andor.load import load_spec
+        from compiler.language.spec import require_assembly
+
+        require_assembly(load_spec(target, include), target)
+
+
+def _serve_until_stopped(server: Any, stopping: list[int]) -> None:
+    """Serve until a signal or Ctrl-C, then stop the server quietly."""
     try:
         while not stopping:
             time.sleep(0.2)
@@ -128,7 +141,6 @@ def cmd_view(args: argparse.Namespace) -> int:
     with contextlib.redirect_stdout(io.StringIO()):  # viser says it stopped, in its own words
         server.stop()
     print("rolecast view: stopped", flush=True)
-    return ExitCode.OK
 
 
 def _on_signals() -> list[int]:

@@ -418,8 +418,15 @@ def open_run(
         session = Session(plan, sim=sim, seed=0 if seed is None else seed, replan=replan, log=log,
                           name=shown, cycles=cycles or 1)
         return RunStart(session, log, notes)
+    return _resumed(plan, shown, target, digest, sim, seed, replan, cycles)
+
+
+def _resumed(plan: Plan, shown: str, target: Path, digest: str, sim: WorkerSim,
+             seed: int | None, replan: Replan | None, cycles: int | None) -> RunStart:
+    """A killed run continued from its log, locked before it is read: nothing may write
+    between the read and the resume."""
     handle = _open_regular(target)
-    _lock(handle, target)  # before reading: nothing may write between the read and the resume
+    _lock(handle, target)
     try:
         try:
             raw = read_bytes(target, limit=LOG_LIMIT, what="a run log")

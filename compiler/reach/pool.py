@@ -68,6 +68,23 @@ def jobs_of(problem: ReachProblem, tolerances: Tolerances) -> list[Job]:
             for tcp in tcps]
 
 
+def _cached(work: Mapping[str, object], cache: ReachCache | None) -> dict[str, TcpReach]:
+    """The answers the cache holds for these entries; an entry that is not what we wrote is
+    left out (recomputed and overwritten)."""
+    answers: dict[str, TcpReach] = {}
+    if cache is None:
+        return answers
+    for entry in work:
+        stored = cache.get(entry)
+        if stored is None:
+            continue
+        try:
+            answers[entry] = TcpReach.model_validate(stored)
+        except ValidationError:
+            pass
+    return answers
+
+
 def reachability(problems: Iterable[ReachProblem], *, workers: int | None = None,
                  cache: ReachCache | None = None, progress: ReachProgress | None = None,
                  tolerances: Tolerances | None = None,
@@ -94,16 +111,7 @@ def reachability(problems: Iterable[ReachProblem], *, workers: int | None = None
                 work[job.key] = (solve_job, job)
             elif found.d[job.tcp] > 0:
                 work[pose_key(job)] = (pose_only, job)
-    answers: dict[str, TcpReach] = {}
-    if cache is not None:
-        for entry in work:
-            stored = cache.get(entry)
-            if stored is None:
-                continue
-            try:
-                answers[entry] = TcpReach.model_validate(stored)
-            except ValidationError:
-                pass  # not what we wrote: recompute and overwrite it
+    answers = _cached(work, cache)
     done, total = len(answers), len(work)
     if progress is not None:
         progress(done, total)
