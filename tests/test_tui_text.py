@@ -38,3 +38,24 @@ async def test_a_name_with_markup_is_shown_as_typed(tmp_path: Path) -> None:
         for rendered in labels:
             for span in getattr(rendered, "spans", []):
                 assert "link" not in str(span.style), span
+
+
+def test_every_event_of_a_shift_reads_as_words() -> None:
+    """The event log panel reads each event as the typed event of the stream's contract
+    (compiler.execution.stream) and says it in words: a shift's `cycle` once showed as a bare
+    word, and the line was built from a dict with three type: ignore."""
+    from compiler.execution.session import Session
+    from tui.render import event_line
+
+    plan = as_plan(frame_plan())
+    session = Session(plan, sim=WorkerSim(miss_rate=0.5, timeout=1.0), seed=3, cycles=2)
+    session.run_to_end()
+    kinds = {str(e["type"]) for e in session.events}
+    assert {"start", "await", "ack", "warn", "cycle", "end"} <= kinds
+    for event in session.events:
+        line = event_line(event)
+        assert line.split(maxsplit=1)[1] != event["type"], line
+        assert "cannot read" not in line, line
+    cycle = next(e for e in session.events if e["type"] == "cycle")
+    assert "cycle 2 begins" in event_line(cycle)
+    assert "cannot read" in event_line({"type": "bogus", "t": 1.0, "n": 0})

@@ -8,15 +8,33 @@ read the same in a monochrome terminal. Colour (through the `.tcss` styles) only
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 
+from pydantic import ValidationError
 from rich.text import Text
 
 from compiler.base.choices import COST_TERMS
+from compiler.base.text import shown
 from compiler.cost.table import AgentTaskCost
 from compiler.cost.weights import raw_terms
 from compiler.execution.events import Status
 from compiler.execution.session import Session
+from compiler.execution.stream import (
+    STREAM,
+    Accept,
+    Ack,
+    Await,
+    Cycle,
+    Done,
+    End,
+    Reject,
+    Replan,
+    ReplanFailed,
+    Start,
+    Stop,
+    StreamEvent,
+    Warn,
+)
 from compiler.report.figures import reachability_figure
 
 DONE, RUNNING, AWAITING, PENDING, WARNING, BLOCKED = "✓", "▶", "…", "·", "⚠", "⏸"
@@ -254,23 +272,37 @@ def reach_chart(session: Session, width: int) -> Text:
                                width)
 
 
-def event_line(event: dict[str, object]) -> str:
-    """One log event for people."""
-    kind = event["type"]
-    t = float(event["t"])  # type: ignore[arg-type]
-    task = event.get("task") or "+".join(event.get("tasks", []))  # type: ignore[arg-type]
-    words = {
-        "start": f"{RUNNING} {task}", "done": f"{DONE} {task} done",
-        "await": f"{AWAITING} {task} waits",
-        "ack": f"{DONE} {task} acked" + (" by hand" if event.get("by") == "manual" else ""),
-        "warn": f"{WARNING} {event.get('message')}",
-        "reject": f"✗ {event.get('agent')} declined {task}",
-        "replan": f"↻ replanned ({event.get('reason')}): makespan "
-                  f"{float(event.get('makespan') or 0):.0f} s",  # type: ignore[arg-type]
-        "replan_failed": f"{WARNING} {event.get('message')}",
-        "accept": f"{DONE} {task} accepted",
-        "end": f"{DONE} assembly done",
-        "cycle": f"↻ cycle {event.get('index')} begins, every task pending again",
-        "stop": "⏸ stopped here (the run resumes from this time)",
-    }
-    return f"{t:6.1f} {words.get(str(kind), str(kind))}"
+def event_line(event: Mapping[str, object]) -> str:
+    """One log event for people, read as the typed event it is (compiler.execution.stream)."""
+    try:
+        typed = STREAM.validate_python(dict(event))
+    except ValidationError:
+        return f"{WARNING} an event this dashboard cannot read: {shown(str(event.get('type')))}"
+    return f"{typed.t:6.1f} {_event_words(typed)}"
+
+
+def _event_words(event: StreamEvent) -> str:
+    match event:
+        case Start():
+            return f"{RUNNING} {'+'.join(event.tasks)}"
+        case Done():
+            return f"{DONE} {event.task} done"
+        case Await():
+            return f"{AWAITING} {event.task} waits"
+        case Ack():
+            return f"{DONE} {event.task} acked" + (" by hand" if event.by == "manual" else "")
+        case Warn() | ReplanFailed():
+            return f"{WARNING} {event.message}"
+        case Reject():
+            return f"✗ {event.agent} declined {event.task}"
+        case Replan():
+            return f"↻ replanned ({event.reason}): makespan {event.makespan or 0:.0f} s"
+        case Accept():
+            return f"{DONE} {event.task} accepted"
+        case Cycle():
+            return f"↻ cycle {event.index} begins, every task pending again"
+        case Stop():
+            return "⏸ stopped here (the run resumes from this time)"
+        case End():
+            return f"{DONE} assembly done"
+    raise AssertionError(f"an event type without words: {event.type}")

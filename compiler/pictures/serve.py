@@ -67,6 +67,18 @@ def _wxyz(matrix: np.ndarray) -> np.ndarray:
     return out / np.linalg.norm(out)
 
 
+def cell_centre(cell: Cell) -> np.ndarray:
+    """The middle of the cell's box: the agents' bases (a human's head, too) and poses."""
+    points = [b.base[:3, 3] for b in cell.bodies.values()]
+    points += [b.base[:3, 3] + [0.0, 0.0, 1.7] for b in cell.bodies.values()
+               if b.kind == "human"]
+    points += [np.asarray(p.position) for p in cell.plan.poses]
+    if not points:
+        return np.zeros(3)
+    box = np.asarray(points)
+    return np.asarray(0.5 * (box.min(axis=0) + box.max(axis=0)))
+
+
 class Scene:
     """The cell in a viser server, and the task selector that moves its agents."""
 
@@ -94,7 +106,7 @@ class Scene:
         floor = min((b.base[2, 3] for b in self.cell.bodies.values()), default=0.0)
         humans = [b for b in self.cell.bodies.values() if b.kind == "human"]
         floor = min(b.base[2, 3] for b in humans) if humans else floor
-        centre = self._centre()
+        centre = cell_centre(self.cell)
         scene.add_grid("/floor", width=3.0, height=3.0, cell_size=0.25,
                        position=(float(centre[0]), float(centre[1]), float(floor)))
         scene.add_frame("/world", axes_length=0.15, axes_radius=0.004)
@@ -167,17 +179,6 @@ class Scene:
             # The label hangs in its frame, which may be turned: the offset is the world one.
             out[name] = turn.T @ (above + np.array([0.0, 0.0, lift]))
         return out
-
-    def _centre(self) -> np.ndarray:
-        """The middle of the cell's box: the agents' bases (a human's head, too) and poses."""
-        points = [b.base[:3, 3] for b in self.cell.bodies.values()]
-        points += [b.base[:3, 3] + [0.0, 0.0, 1.7] for b in self.cell.bodies.values()
-                   if b.kind == "human"]
-        points += [np.asarray(p.position) for p in self.plan.poses]
-        if not points:
-            return np.zeros(3)
-        box = np.asarray(points)
-        return np.asarray(0.5 * (box.min(axis=0) + box.max(axis=0)))
 
     def _camera(self, centre: np.ndarray) -> None:
         camera = self.server.initial_camera
