@@ -97,7 +97,9 @@ def _events(log: Path) -> list[dict[str, object]]:
 def test_a_plan_runs_to_completion(terminal: Terminal, tmp_path: Path) -> None:
     write(frame_plan(), tmp_path / "frame.plan.json")
     terminal.start(["frame.plan.json", "--speed", "200"])
-    terminal.wait_for("assembly done", also=("AND/OR graph", "Timeline", "8/8 tasks done"))
+    # The header ends "8/8 tasks done" until the closing message joins it and a 100-column
+    # terminal cuts the count to "8/8 ta…": what is always on the final screen is its start.
+    terminal.wait_for("assembly done", also=("AND/OR graph", "Timeline", "8/8 ta"))
     terminal.keys("q")
     shown = terminal.wait_for("EXIT=0")
     assert "8/8 tasks" in shown and "done; log frame.plan.log" in shown
