@@ -93,3 +93,50 @@ def test_no_stage_compares_an_objective_or_a_skill_with_a_word() -> None:
                 if COMPARISONS.search(line):
                     found.append(f"{rel}:{number}: {line.strip()}")
     assert not found, "ask the registry instead:\n" + "\n".join(found)
+
+
+def test_every_cost_term_is_a_field_of_a_cost_of_the_weights_and_of_the_plan() -> None:
+    from compiler.base.choices import COST_TERMS
+    from compiler.cost.table import AgentTaskCost
+    from compiler.cost.terms import TERMS
+    from compiler.language.spec import Weights
+    from compiler.plan.model import PlanWeights
+
+    assert tuple(t.name for t in TERMS) == COST_TERMS
+    assert [t.symbol for t in TERMS] == ["T", "D", "V"]
+    for term in TERMS:
+        assert term.name in AgentTaskCost.model_fields
+        assert term.name in Weights.model_fields and term.name in PlanWeights.model_fields
+
+
+@pytest.mark.parametrize("golden", sorted((ROOT / "tests" / "golden").glob("*.golden.json")),
+                         ids=lambda p: p.name.split(".")[0])
+def test_the_plans_own_weights_give_back_every_total(golden: Path) -> None:
+    """Re-weighting (the what-if) with the weights a cost was priced with is the identity, term
+    by term through the registry: every finite total of the shipped examples comes back."""
+    import json
+
+    from compiler.cost.weights import reweighted
+    from compiler.plan.model import Plan
+
+    data = json.loads(golden.read_text())
+    data["solver"].setdefault("wall_s", 0.0)  # the golden files leave out what a run varies
+    plan = Plan.model_validate(data)
+    betas = {a.name: a.weights.model_dump() for a in plan.agents}
+    checked = 0
+    for task in plan.tasks:
+        for agent, cost in task.costs.items():
+            own = betas[agent]
+            again = reweighted(cost, own, own)
+            if cost.total is None:
+                assert again is None
+                continue
+            # The golden files keep 6 significant digits of each term and of the total.
+            assert again == pytest.approx(cost.total, rel=1e-5, abs=1e-6)
+            other = {"complexity": 2.0, "dexterity": 3.0, "effort": 5.0}
+            if own["dexterity"] > 0 and own["effort"] > 0:
+                expected = (3.0 * (cost.dexterity or 0.0) / own["dexterity"]
+                            + 5.0 * (cost.effort or 0.0) / own["effort"])
+                assert reweighted(cost, own, other) == pytest.approx(expected, rel=1e-12)
+            checked += 1
+    assert checked > 0

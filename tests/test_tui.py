@@ -262,13 +262,15 @@ def _log_events(path: Path) -> list[dict[str, Any]]:
 async def test_quit_mid_task_keeps_the_clock_and_resume_continues_there(tmp_path: Path) -> None:
     """Regression: `q` 14 s into a 30 s task left a log that resumed at 0 s (the clock between
     events was never logged). The stop event keeps what the header showed."""
-    app = make_app(start=start(tmp_path, SIM), paused=True, speed=20.0, tick=0.05)
+    # Slow enough (4x) that a busy machine's stall between two looks at the clock cannot carry
+    # the run past the end of the 30 s task (at 20x a 1 s stall did).
+    app = make_app(start=start(tmp_path, SIM), paused=True, speed=4.0, tick=0.05)
     async with app.run_test(size=SIZE) as pilot:
         await live(pilot, app)
         await pilot.press("space")
         session = app.session
         assert session is not None
-        for _ in range(200):
+        for _ in range(600):
             await pilot.pause(0.05)
             if session.now > 8.0:
                 break

@@ -13,10 +13,9 @@ from collections.abc import Mapping, Sequence
 from pydantic import ValidationError
 from rich.text import Text
 
-from compiler.base.choices import COST_TERMS
 from compiler.base.text import shown
 from compiler.cost.table import AgentTaskCost
-from compiler.cost.weights import raw_terms
+from compiler.cost.terms import TERMS, raw_terms
 from compiler.execution.events import Status
 from compiler.execution.session import Session
 from compiler.execution.stream import (
@@ -224,9 +223,8 @@ def cost_table(session: Session, task: str) -> Text:
 
 def _row(terms: AgentTaskCost, betas: dict[str, float], weights: dict[str, float],
          total: float | None) -> str:
-    t_raw, d_raw, v_raw = raw_terms(terms, betas)
-    cells = [_weighted(weights["complexity"], t_raw), _weighted(weights["dexterity"], d_raw),
-             _weighted(weights["effort"], v_raw)]
+    raw = raw_terms(terms, betas)
+    cells = [_weighted(weights[term.name], raw[term.name]) for term in TERMS]
     return "".join(f" {_term(c)}" for c in cells) + f" {_term(total)}"
 
 
@@ -248,13 +246,14 @@ def why(session: Session, task: str) -> str:
         return f"only {agent} can do it"
     runner_total, runner = others[0]
     costs = session.plan.task(task).costs
-    a_terms = [_weighted(session.weights[agent][k], r) for k, r in zip(
-        COST_TERMS, raw_terms(costs[agent], session.betas[agent]), strict=True)]
-    b_terms = [_weighted(session.weights[runner][k], r) for k, r in zip(
-        COST_TERMS, raw_terms(costs[runner], session.betas[runner]), strict=True)]
+    a_raw = raw_terms(costs[agent], session.betas[agent])
+    b_raw = raw_terms(costs[runner], session.betas[runner])
+    a_terms = [_weighted(session.weights[agent][t.name], a_raw[t.name]) for t in TERMS]
+    b_terms = [_weighted(session.weights[runner][t.name], b_raw[t.name]) for t in TERMS]
     deltas = "  ".join(
-        f"Δ{name} {b - a:+.3f}" if a is not None and b is not None else f"Δ{name} {INFINITY}"
-        for name, a, b in zip("TDV", a_terms, b_terms, strict=True)
+        f"Δ{t.symbol} {b - a:+.3f}" if a is not None and b is not None
+        else f"Δ{t.symbol} {INFINITY}"
+        for t, a, b in zip(TERMS, a_terms, b_terms, strict=True)
     )
     if mine is None:
         return f"{agent} has an infinite cost now (what-if weights)"

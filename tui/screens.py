@@ -19,14 +19,14 @@ from textual.containers import Grid, Horizontal, Vertical
 from textual.screen import ModalScreen, Screen
 from textual.widgets import Button, Footer, Input, Label, ProgressBar, Static
 
-from compiler.base.choices import COST_TERMS
 from compiler.base.progress import Progress
+from compiler.cost.terms import TERMS as COST_TERMS_TABLE
 from compiler.execution.allocation import Allocation
 from compiler.execution.runlog import RunStart
 from compiler.execution.session import Session
 from compiler.execution.team import reweighted_costs
 
-TERMS: tuple[str, ...] = COST_TERMS
+TERMS: tuple[str, ...] = tuple(term.name for term in COST_TERMS_TABLE)
 Job = Callable[[Progress], RunStart]
 """Compile a spec and open its run (in a thread worker); raises a user-facing error."""
 

@@ -9,11 +9,14 @@ import math
 
 from compiler.base.defaults import MAX_SEED, MAX_WORKERS
 from compiler.cost.table import AgentTaskCost
+from compiler.cost.terms import TERMS
 from compiler.plan.model import Plan
 from compiler.plan.violation import Violation
 
 COST_EPS = 1e-6
 """Relative tolerance of a total against its weighted terms (they are rounded floats)."""
+TERM_NAMES = tuple(term.name for term in TERMS)
+"""The terms of eq. (7) by their words: a cost's and the weights' fields (plan.md)."""
 
 
 def duplicates(plan: Plan) -> list[Violation]:
@@ -133,7 +136,7 @@ def numbers(plan: Plan) -> list[Violation]:
         check(where, "end", task.end)
         for agent, entry in task.costs.items():
             at = f"{where}, cost for '{agent}'"
-            for field in ("total", "complexity", "dexterity", "effort", "duration"):
+            for field in ("total", *TERM_NAMES, "duration"):
                 check(at, field, getattr(entry, field))
             check(at, "V", entry.V, high=1.0)
             for k, step in enumerate(entry.steps, 1):
@@ -163,7 +166,7 @@ def numbers(plan: Plan) -> list[Violation]:
         for value in member.threshold:
             check(where, "threshold", value,
                   high=1.0 if member.threshold_unit == "%" else None)
-        for field in ("complexity", "dexterity", "effort"):
+        for field in TERM_NAMES:
             check(where, f"weights.{field}", getattr(member.weights, field))
     check("the objective", "cost", plan.objective.cost)
     check("the objective", "makespan", plan.objective.makespan)
@@ -214,15 +217,15 @@ def cost_terms(plan: Plan) -> list[Violation]:
 
 def _terms_problem(entry: AgentTaskCost) -> str | None:
     """What is wrong with one cost's terms, in words (None: nothing)."""
-    terms = (entry.complexity, entry.dexterity, entry.effort)
+    terms = [term.weighted(entry) for term in TERMS]
     if entry.total is None:
         return None if entry.reason else "infinite (null) without a reason"
     if any(t is None for t in terms):
         return f"a total of {entry.total:g} with an infinite (null) term"
     own = math.fsum(t for t in terms if t is not None)
     if not math.isfinite(own) or abs(own - entry.total) > COST_EPS * max(1.0, abs(own)):
-        return (f"the total {entry.total:.6g} is not its weighted terms (complexity + dexterity "
-                f"+ effort = {own:.6g})")
+        return (f"the total {entry.total:.6g} is not its weighted terms ({' + '.join(TERM_NAMES)}"
+                f" = {own:.6g})")
     return None
 
 
