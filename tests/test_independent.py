@@ -205,7 +205,14 @@ class Check:
                 self.terms(task["name"], agent, cost)
 
 
-@pytest.mark.parametrize("path", SPECS, ids=lambda p: p.stem)
+LARGER = {"control_box", "motor_mount"}
+"""Examples whose checks are the aluminium frame's and the cells' again on a larger team and
+graph (their numbers are pinned by tests/golden/): `make test-all` runs them, `make test` not
+(pytest -m slow; about three minutes of the suite's CPU)."""
+
+
+@pytest.mark.parametrize("path", [pytest.param(p, marks=pytest.mark.slow) if p.stem in LARGER
+                                  else p for p in SPECS], ids=lambda p: p.stem)
 def test_every_finite_cost_is_reproduced_independently(path: Path, cache: Path) -> None:
     from compiler.pipeline import compile_spec
 

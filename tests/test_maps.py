@@ -226,7 +226,9 @@ def test_a_killed_build_resumed_gives_the_same_file(tmp_path: Path) -> None:
     assert _files(killed) == _files(whole)
 
 
-@pytest.mark.parametrize("example", EXAMPLES, ids=[p.stem for p in EXAMPLES])
+@pytest.mark.parametrize("example", [
+    pytest.param(p, marks=pytest.mark.slow) if p.stem in ("control_box", "motor_mount") else p
+    for p in EXAMPLES], ids=[p.stem for p in EXAMPLES])
 def test_compile_from_maps_gives_the_exact_allocation(example: Path, tmp_path: Path) -> None:
     """Maps of the voxels around each example's poses only (`rolecast map SPEC -o DIR`), then
     `compile` of the example naming them, against the exact compile: the example's golden plan,
