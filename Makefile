@@ -16,10 +16,10 @@ $(STAMP): pyproject.toml $(LOCK)
 	  exit 1; }
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --constraint $(LOCK) pip
-	@# --no-compile: Python writes the bytecode of what it imports when it first does, rather
-	@# than pip for all 1.6 GB up front (setup 111 s -> 61 s on a 2-core machine).
-	$(BIN)/python -m pip install --quiet --no-compile --constraint $(LOCK) \
-	  --build-constraint $(LOCK) -e '.[test]'
+	$(BIN)/python -m pip install --quiet --constraint $(LOCK) --build-constraint $(LOCK) -e '.[test]'
+	@# The project's own bytecode, once: where PYTHONDONTWRITEBYTECODE is set (as on CI machines)
+	@# every rolecast process, and every test's, would compile compiler/ afresh (0.4 s each).
+	PYTHONDONTWRITEBYTECODE= $(BIN)/python -m compileall -q compiler tui >/dev/null
 	touch $(STAMP)
 
 setup: $(STAMP)

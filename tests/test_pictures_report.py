@@ -368,19 +368,22 @@ def test_the_gantt_chart_s_hourglasses_cover_no_task_name(reports: dict[str, Any
     name when the name fills the bar (on a page as narrow as a laptop's half screen)."""
     from compiler.pictures.browser import Browser
 
-    for name in NAMES:
-        _, page = reports[name]
-        target = tmp_path / f"{name}.html"
-        target.write_text(page, encoding="utf-8")
-        with Browser(width=700, height=900) as browser:
+    with Browser(width=700, height=900) as browser:  # one browser, each example's page in turn
+        found = {}
+        for name in NAMES:
+            _, page = reports[name]
+            target = tmp_path / f"{name}.html"
+            target.write_text(page, encoding="utf-8")
             browser.load(target.as_uri(), ready=(
                 "document.readyState === 'complete' && "
+                f"location.href === {json.dumps(target.as_uri())} && "
                 "document.querySelectorAll('#chart-gantt .main-svg').length >= 1"))
-            boxes = json.loads(browser.evaluate(
+            found[name] = json.loads(browser.evaluate(
                 "JSON.stringify({marks: [...document.querySelectorAll("
                 "'#chart-gantt .scatterlayer .point')].map(e => e.getBoundingClientRect()), "
                 "names: [...document.querySelectorAll('#chart-gantt .barlayer text')]"
                 ".map(e => e.getBoundingClientRect())})"))
+    for name, boxes in found.items():
         assert boxes["marks"] and boxes["names"], name
         for mark in boxes["marks"]:
             for text in boxes["names"]:
