@@ -10,8 +10,8 @@ UR5, two-handed workers, accumulated fatigue), reproduced by an independent comp
 - D of eq. (2) within 0.12 of a multi-start IK on other (uniform random) points of the sphere;
 - the weighted terms of eq. (7) add up to the total.
 
-The slowest test of the suite (about a minute): it compiles six specs and runs an IK of its own
-on every pose of them.
+The slowest test of the suite: it compiles nine specs and runs an IK of its own on every pose
+of them. The two larger examples are marked slow (`make test-all`; see LARGER).
 """
 
 from __future__ import annotations
