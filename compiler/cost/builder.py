@@ -78,6 +78,10 @@ class _Chain:
     step_ends: list[int] = field(default_factory=list)
     complete: bool = True
 
+    def __post_init__(self) -> None:
+        self.index = {j: k for k, j in enumerate(self.joints)}
+        """Each fatigue joint's place in the profile's torque vectors."""
+
     def fail(self, reason: str) -> None:
         self.complete = False
         self.option.reasons.append(reason)
@@ -93,10 +97,9 @@ class _Chain:
 
     def add_segment(self, duration: float, tau: dict[str, float]) -> float:
         """A constant-torque stretch of the profile; the largest |tau| in it."""
-        index = {j: k for k, j in enumerate(self.joints)}
         vector = np.zeros(len(self.joints))
         for joint, value in tau.items():
-            vector[index[joint]] = value
+            vector[self.index[joint]] = value
         self.segments.append(fatigue.Segment(duration, tuple(float(v) for v in vector)))
         return float(np.abs(vector).max()) if vector.size else 0.0
 

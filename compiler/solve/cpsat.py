@@ -114,7 +114,7 @@ def solve_cpsat(problem: Problem, dp: DPResult, objective: tuple[str, ...], *, t
     schedule = left_shift(problem, picked, raw)
     levels = [Level(k.name, k.of_schedule(problem, schedule), _dp_optimum(k, dp), True)
               for k in kinds[:1] if fixed_first] + _searched_levels(
-        m, searched, problem, schedule, int(solver.best_objective_bound), optimal)
+        m, searched, problem, schedule, int(solver.best_objective_bound), optimal, fixed_first)
     return RawSolution(picked, schedule, name, levels, time.perf_counter() - started, method,
                        reproducible, notes)
 
@@ -214,18 +214,23 @@ def _proven_without_search(
 
 def _searched_levels(
     m: AllocationModel, searched: tuple[Objective, ...], problem: Problem, schedule: Schedule,
-    best: int, optimal: bool,
+    best: int, optimal: bool, after_fixed: bool,
 ) -> list[Level]:
     """The levels CP-SAT searched, with the bounds its answer proves: the best bound of the
     weighted objective, divided by the first searched level's weight, bounds that level; a
-    later level is proven only with the whole objective (OPTIMAL)."""
+    later level is proven only with the whole objective (OPTIMAL). `after_fixed`: the search
+    came after a level the DP fixed; its first level is then proven only by CP-SAT's OPTIMAL
+    (the plan's status and notes say what CP-SAT said), else also by a bound it meets."""
     weights = _weights(m, searched)
     levels = []
     for index, kind in enumerate(searched):
         value = kind.of_schedule(problem, schedule)
         if index == 0:
-            bound: int | None = max(best // weights[0] + kind.constant(m), 0)
-            levels.append(Level(kind.name, value, bound, optimal or bound == value))
+            bound = best // weights[0] + kind.constant(m)
+            if after_fixed:
+                levels.append(Level(kind.name, value, max(bound, 0), optimal))
+            else:
+                levels.append(Level(kind.name, value, bound, optimal or bound == value))
         else:
             levels.append(Level(kind.name, value, value if optimal else None, optimal))
     return levels
