@@ -95,25 +95,23 @@ def positive_seconds(text: str) -> float:
     return value
 
 
-def whole_number(text: str) -> int:
-    """An argparse type: a whole number, 0 or more, in ASCII digits (a seed)."""
+def _whole_at_least(text: str, least: int, said: str) -> int:
+    """An argparse type's value: a whole number in ASCII digits, `least` or more."""
     _ascii_digits(text, "a whole number")
     try:
         value = int(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError("must be 0 or more")
+    if value < least:
+        raise argparse.ArgumentTypeError(said)
     return value
+
+
+def whole_number(text: str) -> int:
+    """An argparse type: a whole number, 0 or more, in ASCII digits (a seed)."""
+    return _whole_at_least(text, 0, "must be 0 or more")
 
 
 def positive_int(text: str) -> int:
     """An argparse type: a whole number, at least 1."""
-    _ascii_digits(text, "a whole number")
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError("must be at least 1")
-    return value
+    return _whole_at_least(text, 1, "must be at least 1")

@@ -14,8 +14,6 @@ from collections.abc import Mapping
 from compiler.cost.table import AgentTaskCost
 from compiler.cost.terms import TERMS, raw_terms
 
-__all__ = ["raw_terms", "reweighted"]
-
 
 def reweighted(cost: AgentTaskCost, betas: Mapping[str, float],
                weights: Mapping[str, float]) -> float | None:
