@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import asyncio
 from pathlib import Path
 from typing import Any
 
@@ -394,8 +395,40 @@ def test_snapshot_main_screen(tmp_path: Path, snap_compare: Any, press: list[str
     assert snap_compare(app, press=press, terminal_size=SIZE)
 
 
-def test_snapshot_what_if(tmp_path: Path, snap_compare: Any) -> None:
-    assert snap_compare(app_for(tmp_path), press=["w"], terminal_size=SIZE)
+async def open_what_if_with_a_steady_cursor(pilot: Any) -> None:
+    """Open the what-if form and stop its cursor blinking, so the picture does not depend on time.
+
+    An Input's cursor toggles every 0.5 s; on a loaded machine the screenshot came a blink late
+    and showed no cursor. With the blink off before the field takes focus again, the cursor is
+    drawn steadily, as it is at the first instant.
+    """
+    await live(pilot, pilot.app)
+    await pilot.press("w")
+    for _ in range(100):
+        if isinstance(pilot.app.screen, WhatIfScreen) and pilot.app.screen.focused is not None:
+            break
+        await pilot.pause(0.01)
+    screen = pilot.app.screen
+    assert isinstance(screen, WhatIfScreen), "the what-if form never opened"
+    focused = screen.focused
+    for field in screen.query(Input):
+        field.cursor_blink = False
+        field.select_on_focus = False  # focus given back is not a person selecting the text
+    screen.set_focus(None)
+    screen.set_focus(focused)
+    await pilot.pause()
+
+
+async def open_what_if_and_wait_a_blink(pilot: Any) -> None:
+    await open_what_if_with_a_steady_cursor(pilot)
+    await asyncio.sleep(0.6)
+
+
+@pytest.mark.parametrize("before", [open_what_if_with_a_steady_cursor,
+                                    open_what_if_and_wait_a_blink], ids=["at_once", "a_blink_later"])
+def test_snapshot_what_if(tmp_path: Path, snap_compare: Any, before: Any) -> None:
+    # both draw the one picture: the form does not change while a person reads it
+    assert snap_compare(app_for(tmp_path), run_before=before, terminal_size=SIZE)
 
 
 def test_snapshot_reachability(tmp_path: Path, snap_compare: Any) -> None:
