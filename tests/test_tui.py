@@ -425,7 +425,8 @@ async def open_what_if_and_wait_a_blink(pilot: Any) -> None:
 
 
 @pytest.mark.parametrize("before", [open_what_if_with_a_steady_cursor,
-                                    open_what_if_and_wait_a_blink], ids=["at_once", "a_blink_later"])
+                                    open_what_if_and_wait_a_blink],
+                         ids=["at_once", "a_blink_later"])
 def test_snapshot_what_if(tmp_path: Path, snap_compare: Any, before: Any) -> None:
     # both draw the one picture: the form does not change while a person reads it
     assert snap_compare(app_for(tmp_path), run_before=before, terminal_size=SIZE)
