@@ -312,3 +312,31 @@ def test_one_process_may_start_the_local_cluster_twice(tmp_path: Path) -> None:
     done = subprocess.run([sys.executable, str(script)], cwd=ROOT, capture_output=True,
                           text=True, timeout=300, env=dict(os.environ, PYTHONPATH=str(ROOT)))
     assert done.returncode == 0 and done.stdout == "twice\n", done.stderr[-2000:]
+
+
+def test_a_heartbeat_that_meets_the_shutdown_is_no_traceback_other_worker_logs_stay(
+        tmp_path: Path) -> None:
+    """A worker's heartbeat in flight as the cluster closed printed 'Failed to communicate
+    with scheduler during heartbeat' and a 40-line traceback after a `layout` that had
+    succeeded (seen once under the suite's load: a one-line warning test failed). The worker
+    processes drop that message; another error of a worker still reaches the terminal."""
+    code = ("import logging\n"
+            "from compiler.base.cluster import dask_client\n"
+            "def speak():\n"
+            "    log = logging.getLogger('distributed.worker')\n"
+            "    try:\n"
+            "        raise OSError('stream closed')\n"
+            "    except OSError:\n"
+            "        log.exception('Failed to communicate with scheduler during heartbeat.')\n"
+            "    log.error('another worker error')\n"
+            "if __name__ == '__main__':\n"
+            "    with dask_client(workers=1) as client:\n"
+            "        client.run(speak)\n"
+            "    print('ran')\n")
+    script = tmp_path / "speak.py"
+    script.write_text(code)
+    done = subprocess.run([sys.executable, str(script)], cwd=ROOT, capture_output=True,
+                          text=True, timeout=300, env=dict(os.environ, PYTHONPATH=str(ROOT)))
+    assert done.returncode == 0 and done.stdout == "ran\n", done.stderr[-2000:]
+    assert "another worker error" in done.stderr
+    assert "during heartbeat" not in done.stderr and "Traceback" not in done.stderr, done.stderr

@@ -98,6 +98,8 @@ _CONFIG: dict[str, Any] = {
     "distributed.admin.tick.limit": "30s",
     "distributed.scheduler.http.routes": HTTP_ROUTES,
     "distributed.worker.http.routes": HTTP_ROUTES,
+    # a worker's heartbeat that meets the cluster's own shutdown is not worth a traceback
+    "distributed.worker.preload": ["compiler.base.cluster_worker"],
 }
 
 
