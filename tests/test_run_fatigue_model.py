@@ -65,7 +65,7 @@ def test_the_run_reaches_the_plans_V_at_the_end_of_every_task(tmp_path: Path,
                 continue
             agent = plan.agent(task.agent)
             cost = task.costs[task.agent]
-            v = session.fatigue_track.joints_at(task.agent, end)
+            v = session.joints_at(task.agent, end)
             arms = [[k for k, j in enumerate(agent.fatigue_joints) if tcp in j.arms]
                     for tcp in cost.tcps]
             run_v = max(float(np.mean(v[arm])) for arm in arms if arm)

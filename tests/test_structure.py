@@ -89,21 +89,28 @@ def test_a_plan_keeps_its_run_log_identity(golden: Path, tmp_path: Path) -> None
     assert plan_hash(read_plan(plan_file)) == hashlib.sha256(text.encode("utf-8")).hexdigest()
 
 
-def test_no_module_or_class_does_too_many_jobs() -> None:
-    """Issue 13's bound, kept by machine: no module over 500 lines, no class over 300 (the aim
-    is 250; Session and RolecastApp are past it and are the next to split)."""
+def test_no_module_class_or_function_does_too_many_jobs() -> None:
+    """Issue 13's bound and issue 20's, kept by machine: no module over 500 lines; in the
+    compiler no class over 250 lines and no function over 60 (the dashboard's app, a Textual
+    App with its key bindings, may reach 300)."""
     import ast
 
-    long_modules, long_classes = [], []
+    too_long = []
     for file in sorted([*(ROOT / "compiler").rglob("*.py"), *(ROOT / "tui").rglob("*.py")]):
         if file.name == "_parse_tables.py":  # generated from the grammar
             continue
         text = file.read_text(encoding="utf-8")
+        shown = file.relative_to(ROOT)
         if text.count("\n") > 500:
-            long_modules.append(f"{file.relative_to(ROOT)}: {text.count(chr(10))} lines")
+            too_long.append(f"{shown}: {text.count(chr(10))} lines")
+        in_compiler = shown.parts[0] == "compiler"
         for node in ast.walk(ast.parse(text)):
-            if isinstance(node, ast.ClassDef) and node.end_lineno is not None:
-                size = node.end_lineno - node.lineno + 1
-                if size > 300:
-                    long_classes.append(f"{file.relative_to(ROOT)}: {node.name} {size} lines")
-    assert not long_modules and not long_classes, long_modules + long_classes
+            if not isinstance(node, ast.ClassDef | ast.FunctionDef | ast.AsyncFunctionDef
+                              ) or node.end_lineno is None:
+                continue
+            size = node.end_lineno - node.lineno + 1
+            bound = (250 if in_compiler else 300) if isinstance(node, ast.ClassDef) else (
+                60 if in_compiler else 10_000)
+            if size > bound:
+                too_long.append(f"{shown}: {node.name} {size} lines (at most {bound})")
+    assert not too_long, too_long

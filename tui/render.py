@@ -221,7 +221,7 @@ def cost_table(session: Session, task: str) -> Text:
     return text
 
 
-def _row(terms: AgentTaskCost, betas: dict[str, float], weights: dict[str, float],
+def _row(terms: AgentTaskCost, betas: Mapping[str, float], weights: Mapping[str, float],
          total: float | None) -> str:
     raw = raw_terms(terms, betas)
     cells = [_weighted(weights[term.name], raw[term.name]) for term in TERMS]

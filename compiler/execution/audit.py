@@ -15,13 +15,11 @@ from __future__ import annotations
 
 import json
 import math
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 from compiler.execution import clockwork
 from compiler.execution.events import Event
-
-if TYPE_CHECKING:
-    from compiler.execution.session import Session
+from compiler.execution.state import RunContext, RunState
 
 SOURCES = ("sim", "manual")
 """Who an event's `by` may name: the simulated worker, or a person at the keys."""
@@ -34,7 +32,7 @@ def _plain(event: Event) -> Any:
     return json.loads(json.dumps({k: v for k, v in event.items() if k != "n"}))
 
 
-def logged_event_problem(session: Session, event: Event) -> str | None:
+def logged_event_problem(context: RunContext, state: RunState, event: Event) -> str | None:
     """Why the logged `event` cannot be the run's next one (None: it can)."""
     t = event.get("t")
     if isinstance(t, bool) or not isinstance(t, int | float) or not math.isfinite(t) or t < 0:
@@ -43,8 +41,8 @@ def logged_event_problem(session: Session, event: Event) -> str | None:
     if by is not None and by not in SOURCES:
         return f"'by' is {by!r}, none of {', '.join(SOURCES)}"
     kind = event.get("type")
-    if session.replan_pending is not None:
-        task, agent = session.replan_pending
+    if state.replan_pending is not None:
+        task, agent = state.replan_pending
         if kind in ("replan", "replan_failed") and (event.get("task"), event.get("agent")) == (
                 task, agent):
             return None
@@ -54,7 +52,7 @@ def logged_event_problem(session: Session, event: Event) -> str | None:
             return None
         return f"a {kind} where no task was declined"
     if kind in BY_ITSELF or by == "sim":
-        expected = clockwork.next_event(session)
+        expected = clockwork.next_event(context, state)
         if expected is None or _plain(expected) != _plain(event):
             return (f"the run makes {_shown(expected)} here, not {_shown(event)} (a log edited "
                     "by hand, or another seed or worker simulation)")

@@ -8,64 +8,63 @@ produces exactly the events the uninterrupted run would.
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import TYPE_CHECKING
 
 from compiler.execution.allocation import NoReplan
 from compiler.execution.events import PRIORITY, Event, Status, TaskRun, draw
-
-if TYPE_CHECKING:
-    from compiler.execution.session import Session
+from compiler.execution.state import RunContext, RunState
 
 Offer = Callable[[float, Event], None]
 
 
-def next_event(session: Session) -> Event | None:
+def next_event(context: RunContext, state: RunState) -> Event | None:
     """The next event (None: waiting for a person, or over)."""
-    if session.replan_pending is not None:
-        return replan_event(session, *session.replan_pending)
+    if state.replan_pending is not None:
+        return replan_event(context, state, *state.replan_pending)
     candidates: list[tuple[float, int, int, Event]] = []
-    order = session.plan.task_order
+    order = context.plan.task_order
 
     def offer(time: float, event: Event) -> None:
         task = event.get("task") or event.get("tasks", [""])[0]
         index = order.get(task, -1)
-        when = max(time, session.clock)
+        when = max(time, state.clock)
         candidates.append((when, PRIORITY[event["type"]], index, {"t": when, **event}))
 
-    for task, run in session.runs.items():
+    gesture_by = state.structure.gesture_by
+    for task, run in state.runs.items():
         if run.status is Status.RUNNING:
             assert run.start is not None
             due = run.start + run.duration
-            kind = "done" if session.gesture_by[task] is None else "await"
+            kind = "done" if gesture_by[task] is None else "await"
             offer(due, {"type": kind, "task": task})
-        elif run.status is Status.AWAITING and session.gesture_by[task] is None:
-            offer(session.clock, {"type": "done", "task": task})  # a replan took the hand-over
+        elif run.status is Status.AWAITING and gesture_by[task] is None:
+            offer(state.clock, {"type": "done", "task": task})  # a replan took the hand-over
         elif run.status is Status.AWAITING:
-            _offer_gesture(session, task, run, offer)
-    group = _startable(session)
+            _offer_gesture(context, state, task, run, offer)
+    group = _startable(context, state)
     if group is not None:
-        offer(session.clock, _start_or_reject(session, group))
-    if not candidates and all(r.status is Status.DONE for r in session.runs.values()):
-        if session.cycle < session.cycles:  # a shift: the next cycle starts at once
-            offer(session.clock, {"type": "cycle", "index": session.cycle + 1,
-                                  "makespan": session.clock - session.cycle_starts[-1]})
+        offer(state.clock, _start_or_reject(context, state, group))
+    if not candidates and state.all_done():
+        if state.cycle < context.cycles:  # a shift: the next cycle starts at once
+            offer(state.clock, {"type": "cycle", "index": state.cycle + 1,
+                                "makespan": state.clock - state.cycle_starts[-1]})
         else:
-            offer(session.clock, {"type": "end", "makespan": session.clock})
+            offer(state.clock, {"type": "end", "makespan": state.clock})
     if not candidates:
         return None
     return min(candidates, key=lambda c: c[:3])[3]
 
 
-def _offer_gesture(session: Session, task: str, run: TaskRun, offer: Offer) -> None:
-    base = run.gesture_base if run.gesture_base is not None else session.clock
-    worker = session.gesture_by[task]
-    sim, seed = session.sim, session.seed
+def _offer_gesture(context: RunContext, state: RunState, task: str, run: TaskRun,
+                   offer: Offer) -> None:
+    base = run.gesture_base if run.gesture_base is not None else state.clock
+    worker = state.structure.gesture_by[task]
+    sim, seed = context.sim, context.seed
     if sim.enabled:
-        missed = draw(seed, task, run.attempt, _drawn(session, f"miss{run.gestures}")
+        missed = draw(seed, task, run.attempt, _drawn(state, f"miss{run.gestures}")
                       ) < sim.miss_rate
         if not missed:
             delay = sim.delay * draw(seed, task, run.attempt,
-                                     _drawn(session, f"delay{run.gestures}"))
+                                     _drawn(state, f"delay{run.gestures}"))
             offer(base + delay, {"type": "ack", "task": task, "by": "sim"})
             return
     elif run.gestures > 0:
@@ -78,60 +77,60 @@ def _offer_gesture(session: Session, task: str, run: TaskRun, offer: Offer) -> N
     })
 
 
-def _drawn(session: Session, purpose: str) -> str:
+def _drawn(state: RunState, purpose: str) -> str:
     """What a draw of the simulated worker is for: a shift's later cycles draw afresh (the same
     gestures every cycle would be no worker), the first draws what a run of one cycle does."""
-    return purpose if session.cycle == 1 else f"{purpose}@{session.cycle}"
+    return purpose if state.cycle == 1 else f"{purpose}@{state.cycle}"
 
 
-def _startable(session: Session) -> tuple[str, ...] | None:
+def _startable(context: RunContext, state: RunState) -> tuple[str, ...] | None:
     """The first group (in plan order) whose tasks are ready, agents free, and turn come."""
-    runs = session.runs
+    runs, structure = state.runs, state.structure
     busy = {r.agent for r in runs.values() if r.status in (Status.RUNNING, Status.AWAITING)}
     best: tuple[tuple[float, int], tuple[str, ...]] | None = None
-    for agent in session.order:
-        task = session.upcoming(agent)
+    for agent in structure.order:
+        task = state.upcoming(agent)
         if task is None or agent in busy:
             continue
-        group = session.groups.get(task, (task,))
+        group = structure.groups.get(task, (task,))
         if any(runs[g].blocked for g in group):
             continue
-        if any(runs[p].status is not Status.DONE for g in group for p in session.preds[g]):
+        if any(runs[p].status is not Status.DONE for g in group for p in structure.preds[g]):
             continue
-        if any(runs[g].agent in busy or session.upcoming(runs[g].agent) != g for g in group):
+        if any(runs[g].agent in busy or state.upcoming(runs[g].agent) != g for g in group):
             continue
-        key = (session.allocation.tasks[group[0]][1], session.plan.task_order[group[0]])
+        key = (state.allocation.tasks[group[0]][1], context.plan.task_order[group[0]])
         if best is None or key < best[0]:
             best = (key, group)
     return None if best is None else best[1]
 
 
-def _start_or_reject(session: Session, group: tuple[str, ...]) -> Event:
+def _start_or_reject(context: RunContext, state: RunState, group: tuple[str, ...]) -> Event:
     """Start the group, unless the simulated worker declines one of its tasks."""
-    sim = session.sim
+    sim = context.sim
     if sim.enabled and sim.reject_rate > 0:
         for task in group:
-            run = session.runs[task]
-            if session.plan.agent(run.agent).is_human and not run.accepted:
-                if draw(session.seed, task, run.attempt, _drawn(session, "reject")
+            run = state.runs[task]
+            if context.plan.agent(run.agent).is_human and not run.accepted:
+                if draw(context.seed, task, run.attempt, _drawn(state, "reject")
                         ) < sim.reject_rate:
                     return {"type": "reject", "task": task, "agent": run.agent, "by": "sim"}
     return {"type": "start", "tasks": list(group)}
 
 
-def replan_event(session: Session, task: str, agent: str) -> Event:
+def replan_event(context: RunContext, state: RunState, task: str, agent: str) -> Event:
     """Solve the rest with the refused pair forbidden; the event keeps the whole answer."""
-    if session.replan is None:
-        return {"t": session.clock, "type": "replan_failed", "task": task, "agent": agent,
+    if context.replan is None:
+        return {"t": state.clock, "type": "replan_failed", "task": task, "agent": agent,
                 "message": "no solver is available to replan"}
     try:
-        found = session.replan(session.replan_request())
+        found = context.replan(state.replan_request())
     except NoReplan as error:  # the solver's word on an impossible request; a bug propagates
         found, why = None, str(error).splitlines()[0] if str(error) else "no feasible plan"
     else:
         why = "no plan exists without it"
     if found is None:
-        return {"t": session.clock, "type": "replan_failed", "task": task, "agent": agent,
+        return {"t": state.clock, "type": "replan_failed", "task": task, "agent": agent,
                 "message": f"cannot replan without {agent} doing {task}: {why}"}
-    return {"t": session.clock, "type": "replan", "task": task, "agent": agent,
+    return {"t": state.clock, "type": "replan", "task": task, "agent": agent,
             "reason": "reject", **found.to_event()}

@@ -90,9 +90,9 @@ class ReplayError(ValueError):
     """A logged event that does not fit the state: the log is not this plan's run."""
 
 
-@dataclass
+@dataclass(frozen=True)
 class TaskRun:
-    """Where one task of the allocation being run stands."""
+    """Where one task of the allocation being run stands (a transition replaces it whole)."""
 
     agent: str
     duration: float

@@ -1,9 +1,13 @@
 """Execution: a plan carried out in simulated time, as an event-driven state machine (a Session).
 
-A Session holds a run's state: the allocation in force and its structure (structure.py), where
-each task stands (events.py), every agent's fatigue (fatigue_track.py). It changes only through
-events: the next one the state leads to by itself (clockwork.py), a person's action, or a
-replan (replanning.py); one transition function (transitions.py) applies each, live or replayed.
+A Session drives a run: it holds the run's state (state.py: a frozen `RunState`, the
+allocation in force and its structure, where each task stands, every agent's fatigue) and makes
+the next one only through events: the next one the state leads to by itself (clockwork.py), a
+person's action (actions.py), or a replan (replanning.py); one pure transition
+(transitions.py) applies each, live or replayed. What is the driver's own is here: the events so
+far, the log they go to, the driver's clock between events, the fatigue curve the dashboard
+draws. Every field of the state reads through the Session (`session.runs`, `session.clock`) and
+none can be written there.
 
 Determinism is what makes `--resume` exact. Every change of state is an event (and so is the
 clock where a run was stopped, `stop`), and one transition function serves the live run and the
@@ -21,10 +25,12 @@ the `cycle` events like any other, so a resume continues the shift where it was 
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Mapping
+from typing import Any, Generic, NoReturn, TypeVar, overload
 
 import numpy as np
 
-from compiler.execution import actions, audit, clockwork, transitions
+from compiler.andor.graph import AndOrGraph
+from compiler.execution import actions, audit, clockwork
 from compiler.execution.allocation import Allocation, Replan, ReplanRequest
 from compiler.execution.events import (
     ActionError,
@@ -36,16 +42,72 @@ from compiler.execution.events import (
     WorkerSim,
     draw,
 )
-from compiler.execution.fatigue_track import FatigueTracker
+from compiler.execution.state import RunContext, RunState, initial_state
 from compiler.execution.structure import TaskStructure
-from compiler.execution.team import Weights, betas_of, team_of
-from compiler.plan.graph import graph_of
+from compiler.execution.team import Weights
+from compiler.execution.transitions import traced
 from compiler.plan.model import Plan
-from compiler.solve.problem import Pin
+
+T = TypeVar("T")
+
+
+class _Read(Generic[T]):
+    """A field of the run's context, state or structure read through the Session. Writing one
+    is an error: only a transition makes a new state, and a run's context never changes."""
+
+    def __init__(self, *path: str) -> None:
+        self.path = path
+
+    def __set_name__(self, owner: type, name: str) -> None:
+        self.name = name
+
+    @overload
+    def __get__(self, session: None, owner: type) -> _Read[T]: ...
+    @overload
+    def __get__(self, session: Session, owner: type) -> T: ...
+
+    def __get__(self, session: Session | None, owner: type) -> _Read[T] | T:
+        if session is None:
+            return self
+        found: Any = session
+        for step in self.path:
+            found = getattr(found, step)
+        return getattr(found, self.name)
+
+    def __set__(self, session: Session, value: object) -> NoReturn:
+        raise AttributeError(f"'{self.name}' is the run's {self.path[-1]}: only an event changes "
+                             "a run (compiler.execution.transitions)")
 
 
 class Session:
     """One execution of a plan. Drivers call `advance_to`/`step`; people call the actions."""
+
+    plan: _Read[Plan] = _Read("context")
+    graph: _Read[AndOrGraph] = _Read("context")
+    betas: _Read[Mapping[str, Weights]] = _Read("context")
+    """The betas of eq. (7) the plan's costs were computed with."""
+    cycles: _Read[int] = _Read("context")
+    sim: _Read[WorkerSim] = _Read("context")
+    seed: _Read[int] = _Read("context")
+    replan: _Read[Replan | None] = _Read("context")
+    allocation: _Read[Allocation] = _Read("state")
+    structure: _Read[TaskStructure] = _Read("state")
+    runs: _Read[Mapping[str, TaskRun]] = _Read("state")
+    clock: _Read[float] = _Read("state")
+    """time of the last event"""
+    finished: _Read[bool] = _Read("state")
+    forbidden: _Read[frozenset[tuple[str, str]]] = _Read("state")
+    weights: _Read[Mapping[str, Mapping[str, float]]] = _Read("state")
+    """The betas in force (a what-if adopted changes them)."""
+    replan_pending: _Read[tuple[str, str] | None] = _Read("state")
+    messages: _Read[tuple[str, ...]] = _Read("state")
+    cycle: _Read[int] = _Read("state")
+    cycle_starts: _Read[tuple[float, ...]] = _Read("state")
+    preds: _Read[dict[str, tuple[str, ...]]] = _Read("state", "structure")
+    succs: _Read[dict[str, list[str]]] = _Read("state", "structure")
+    groups: _Read[dict[str, tuple[str, ...]]] = _Read("state", "structure")
+    order: _Read[dict[str, list[str]]] = _Read("state", "structure")
+    gesture_by: _Read[dict[str, str | None]] = _Read("state", "structure")
 
     def __init__(
         self,
@@ -60,144 +122,82 @@ class Session:
         cycles: int = 1,
         initial_fatigue: Mapping[str, np.ndarray] | None = None,
     ) -> None:
-        if cycles < 1:
-            raise ValueError("a run has at least one cycle")
-        self.plan = plan
+        self.context = RunContext.of(plan, sim=sim or WorkerSim(), seed=seed, replan=replan,
+                                     cycles=cycles)
+        self._state = initial_state(self.context, initial_fatigue)
         self.name = name
         """How the dashboard names the run (the plan file's name)."""
-        self.graph = graph_of(plan)
-        self.sim = sim or WorkerSim()
-        self.seed = seed
-        self.replan = replan
         self.log = log
         self.on_event = on_event
         self.events: list[Event] = []
-        self.clock = 0.0
-        """time of the last event"""
         self.now = 0.0
         """the driver's simulated time (>= clock)"""
-        self.finished = False
-        self.forbidden: set[tuple[str, str]] = set()
-        self.betas: dict[str, Weights] = betas_of(plan)
-        """The betas of eq. (7) the plan's costs were computed with."""
-        self.weights: dict[str, Weights] = {a: dict(b) for a, b in self.betas.items()}
-        """The betas in force (a what-if adopted changes them)."""
-        self.replan_pending: tuple[str, str] | None = None
-        self.messages: list[str] = []
-        self.runs: dict[str, TaskRun] = {}
+        fatigue = self._state.fatigue
+        self.history: dict[str, list[tuple[float, float]]] = {
+            a: [(0.0, self.context.fatigue.mean(a, fatigue.v[a]))] for a in fatigue.v}
+        """agent -> (t, V) at every event so far and between: the curve the dashboard draws."""
         self._next: Event | None = None
-        self.cycles = cycles
-        """Cycles of the plan this run carries out (a shift; 1 for one assembly)."""
-        self.cycle = 1
-        """The cycle under way, 1-based."""
-        self.cycle_starts: list[float] = [0.0]
-        """When each cycle so far started."""
-        self.fatigue_track = FatigueTracker(plan, team_of(plan), self._busy, initial_fatigue)
-        self.history = self.fatigue_track.history
-        self.set_allocation(Allocation.of_plan(plan))
 
-    # -- the allocation in force and its structure ----------------------------------------------
+    @property
+    def state(self) -> RunState:
+        """The run's state after its last event (frozen)."""
+        return self._state
 
-    def set_allocation(self, allocation: Allocation) -> None:
-        """Run `allocation` from now on: started work stays as it is, pending work follows it."""
-        self.allocation = allocation
-        for task in list(self.runs):
-            if task not in allocation.tasks:
-                if self.runs[task].status is not Status.PENDING:
-                    raise ReplayError(f"a replan drops task '{task}', which has started")
-                del self.runs[task]
-        for task, (agent, start, end) in allocation.tasks.items():
-            run = self.runs.get(task)
-            if run is None:
-                self.runs[task] = TaskRun(agent, end - start)
-            elif run.status is Status.PENDING:
-                run.agent, run.duration = agent, end - start
-        structure = TaskStructure.of(self.plan, self.graph, allocation)
-        self.preds, self.succs, self.groups = structure.preds, structure.succs, structure.groups
-        self.order, self.gesture_by = structure.order, structure.gesture_by
-        self.structure = structure
-        self._next = None
-
-    def next_cycle(self) -> None:
-        """Start the next cycle now: every task pending again, on the plan file's allocation
-        with its times moved to the clock (the fatigue tracker carries on as it is)."""
-        plan = Allocation.of_plan(self.plan)
-        offset = self.clock
-        self.cycle += 1
-        self.cycle_starts.append(offset)
-        self.runs = {}
-        self.set_allocation(Allocation(
-            plan.chosen, {t: (a, s + offset, e + offset) for t, (a, s, e) in plan.tasks.items()},
-            plan.cost, plan.makespan))
-
-    def forget_next(self) -> None:
-        """The state changed: the next event is to be found again."""
+    def _apply(self, event: Event) -> None:
+        """The one place the state changes: a transition, live or replayed."""
+        self._state, curves = traced(self.context, self._state, event)
+        for agent, points in curves.items():
+            self.history[agent].extend(points)
+        self.now = max(self.now, self._state.clock)
         self._next = None
 
     # -- reading the state ----------------------------------------------------------------------
 
     def status(self, task: str) -> Status | None:
-        run = self.runs.get(task)
-        return None if run is None else run.status
+        return self._state.status(task)
 
     def run_of(self, task: str) -> TaskRun | None:
-        return self.runs.get(task)
+        return self._state.runs.get(task)
 
     def is_blocked(self, task: str) -> bool:
-        run = self.runs.get(task)
-        return run is not None and run.blocked
+        return self._state.is_blocked(task)
 
     def agent_of(self, task: str) -> str | None:
-        placed = self.allocation.tasks.get(task)
-        return None if placed is None else placed[0]
+        return self._state.agent_of(task)
 
     def current(self, agent: str) -> str | None:
         """The task the agent is doing (running, or waiting for a gesture)."""
-        for t in self.order[agent]:
-            if self.runs[t].status in (Status.RUNNING, Status.AWAITING):
-                return t
-        return None
-
-    def _busy(self, agent: str) -> tuple[str, float] | None:
-        task = self.current(agent)
-        if task is None:
-            return None
-        start = self.runs[task].start
-        assert start is not None
-        return task, start
+        return self._state.current(agent)
 
     def upcoming(self, agent: str) -> str | None:
         """The agent's next task not yet started, in the plan's order."""
-        for t in self.order[agent]:
-            if self.runs[t].status is Status.PENDING:
-                return t
-        return None
+        return self._state.upcoming(agent)
 
     def pending_acks(self) -> list[tuple[str, str, float, int]]:
         """(task, worker, waiting since, warnings) for every gesture the session waits for."""
-        out = []
-        for t, run in self.runs.items():
-            worker = self.gesture_by.get(t)
-            if run.status is Status.AWAITING and worker is not None:
-                out.append((t, worker, run.end if run.end is not None else self.clock,
-                            run.gestures))
-        return sorted(out, key=lambda x: (x[2], self.plan.task_order[x[0]]))
+        return self._state.pending_acks(self.plan.task_order)
 
     def done_count(self) -> tuple[int, int]:
-        done = sum(r.status is Status.DONE for r in self.runs.values())
-        return done, len(self.runs)
+        return self._state.done_count()
 
     def projection(self) -> dict[str, tuple[float, float]]:
         """Expected (start, end) of every task from now (what the timeline draws)."""
-        return self.structure.projection(self.runs, self.now)
+        return self._state.structure.projection(self._state.runs, self.now)
 
     def fatigue(self, agent: str, at: float | None = None) -> float:
         """The agent's V (eq. 6) at `at` (default: now)."""
-        return self.fatigue_track.at(agent, self.now if at is None else at)
+        return self.context.fatigue.at(self._state.fatigue, self._state.busy,
+                                       self.history[agent], agent, self.now if at is None else at)
 
     def fatigue_series(self, agent: str, count: int, until: float | None = None) -> list[float]:
         """V sampled at `count` evenly spaced times from 0 to `until` (the sparkline's data)."""
-        return self.fatigue_track.series(agent, count, self.now if until is None else until)
+        return self.context.fatigue.series(self._state.fatigue, self._state.busy,
+                                           self.history[agent], agent, count,
+                                           self.now if until is None else until)
+
+    def joints_at(self, agent: str, t: float) -> np.ndarray:
+        """V of every fatigue joint of the agent at t, from the last event on."""
+        return self.context.fatigue.joints_at(self._state.fatigue, self._state.busy, agent, t)
 
     def costs_now(self, task: str) -> dict[str, float | None]:
         """c(w, task) for every agent with the weights in force (after any what-if)."""
@@ -206,12 +206,18 @@ class Session:
         return {a: reweighted(cost, self.betas[a], self.weights[a])
                 for a, cost in self.plan.task(task).costs.items()}
 
+    def replan_request(
+        self, costs: Mapping[str, Mapping[str, float | None]] | None = None
+    ) -> ReplanRequest:
+        """Done and running work pinned as it happened; nothing new before the clock."""
+        return self._state.replan_request(costs)
+
     # -- events ---------------------------------------------------------------------------------
 
     def peek(self) -> Event | None:
         """The next event the state leads to by itself (None: waiting for a person, or over)."""
-        if self._next is None and not self.finished:
-            self._next = clockwork.next_event(self)
+        if self._next is None and not self._state.finished:
+            self._next = clockwork.next_event(self.context, self._state)
         return self._next
 
     def emit(self, event: Event) -> Event:
@@ -219,7 +225,7 @@ class Session:
         event = {"n": len(self.events), **{k: v for k, v in event.items() if k != "n"}}
         if self.log is not None:
             self.log.append(event)
-        transitions.apply(self, event)
+        self._apply(event)
         self.events.append(event)
         if self.on_event is not None:
             self.on_event(event)
@@ -232,25 +238,11 @@ class Session:
             if event.get("n") != len(self.events):
                 raise ReplayError(f"event numbered {event.get('n')} where {len(self.events)} "
                                   "was expected")
-            problem = audit.logged_event_problem(self, event)
+            problem = audit.logged_event_problem(self.context, self._state, event)
             if problem is not None:
                 raise ReplayError(f"event {event['n']} ({event.get('type')}): {problem}")
-            transitions.apply(self, event)
+            self._apply(event)
             self.events.append(event)
-
-    def replan_request(
-        self, costs: Mapping[str, Mapping[str, float | None]] | None = None
-    ) -> ReplanRequest:
-        """Done and running work pinned as it happened; nothing new before the clock."""
-        pinned: dict[str, Pin] = {}
-        for t, run in self.runs.items():
-            if run.status is Status.PENDING:
-                continue
-            assert run.start is not None
-            end = run.end if run.status is Status.DONE and run.end is not None else max(
-                run.start + run.duration, self.clock)
-            pinned[t] = (run.agent, run.start, end)
-        return ReplanRequest(pinned, frozenset(self.forbidden), self.clock, costs)
 
     # -- driving --------------------------------------------------------------------------------
 
@@ -307,20 +299,30 @@ class Session:
 
     def acknowledge(self, task: str | None = None) -> Event:
         """The worker's gesture: ends a task that waits for one (or a worker's running task)."""
-        return actions.acknowledge(self, task)
+        return self._act(lambda: actions.acknowledgement(self.context, self._state, self.now,
+                                                         task))
 
     def reject(self, task: str | None = None) -> Event:
-        """The worker declines a task of theirs: replan the rest with it forbidden to them."""
-        return actions.reject(self, task)
+        """The worker declines a task of theirs: replan the rest with it forbidden to them (the
+        replan, and whatever it lets start, at once)."""
+        return self._act(lambda: actions.rejection(self.context, self._state, self.now, task))
 
     def what_if(self, weights: Mapping[str, Mapping[str, float]]) -> Allocation | None:
         """The rest of the plan with other betas (eq. 7), without changing anything yet."""
-        return actions.what_if(self, weights)
+        return actions.what_if(self.context, self._state, weights)
 
     def adopt(self, allocation: Allocation, weights: Mapping[str, Mapping[str, float]]) -> Event:
         """Run the what-if's answer from now on (logged whole, like any replan)."""
-        return actions.adopt(self, allocation, weights)
+        self.advance_to(self.now)
+        return self.emit(actions.adoption(self._state, self.now, allocation, weights))
 
+    def _act(self, action: Callable[[], Event]) -> Event:
+        """A person's key at the driver's clock: every event due first, then the action's,
+        then whatever it lets happen at once."""
+        self.advance_to(self.now)
+        event = self.emit(action())
+        self.advance_to(self.now)
+        return event
 
 __all__ = [
     "ActionError", "Allocation", "Event", "EventSink", "Replan", "ReplanRequest", "ReplayError",

@@ -1,135 +1,157 @@
-"""The one transition function of a run: what each event does to the state, for a live event and
-for a logged one replayed alike (so a resumed run is the uninterrupted one).
+"""The one transition of a run: `transition(context, state, event) -> state`, pure, for a live
+event and for a logged one replayed alike (so a resumed run is the uninterrupted one).
+
+Each event first moves the clock to its time, integrating every agent's fatigue up to it, then
+changes what it is about. The state is frozen: a handler returns a new one and touches nothing
+else, so a state the dashboard holds never changes under it.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import TYPE_CHECKING
+from dataclasses import replace
+from types import MappingProxyType
+from typing import Any
 
 from compiler.execution.allocation import Allocation
 from compiler.execution.events import Event, ReplayError, Status, TaskRun, number
+from compiler.execution.state import (
+    RunContext,
+    RunState,
+    next_cycle,
+    with_allocation,
+    with_weights,
+)
 
-if TYPE_CHECKING:
-    from compiler.execution.session import Session
+Curves = dict[str, list[tuple[float, float]]]
+"""agent -> the (t, V) points its curve passed through on the way to an event."""
 
 
-def apply(session: Session, event: Event) -> None:
-    """Move the clock to the event, integrating fatigue up to it, then let it change the state."""
+def transition(context: RunContext, state: RunState, event: Event) -> RunState:
+    """The state after `event`."""
+    return traced(context, state, event)[0]
+
+
+def traced(context: RunContext, state: RunState, event: Event) -> tuple[RunState, Curves]:
+    """The state after `event`, and every agent's fatigue curve on the way to it (what the
+    dashboard draws of the past)."""
     t = float(event["t"])
-    if t < session.clock - 1e-9:
-        raise ReplayError(f"event {event.get('n')} goes back in time ({t} < {session.clock})")
-    session.fatigue_track.commit(t)
-    session.clock = t
-    session.now = max(session.now, t)
-    session.forget_next()
+    if t < state.clock - 1e-9:
+        raise ReplayError(f"event {event.get('n')} goes back in time ({t} < {state.clock})")
     kind = event["type"]
     handler = _HANDLERS.get(kind)
     if handler is None:
         raise ReplayError(f"unknown event type '{kind}'")
-    handler(session, event)
+    fatigue, curves = context.fatigue.advance(state.fatigue, state.busy, t)
+    return handler(context, replace(state, clock=t, fatigue=fatigue), event), curves
 
 
-def _run(session: Session, event: Event, *allowed: Status) -> TaskRun:
-    task = event.get("task")
-    run = session.runs.get(task) if isinstance(task, str) else None
+def _run(state: RunState, event: Event, *allowed: Status, task: object = None) -> TaskRun:
+    task = event.get("task") if task is None else task
+    run = state.runs.get(task) if isinstance(task, str) else None
     if run is None or (allowed and run.status not in allowed):
-        state = "not in the plan" if run is None else run.status.value
-        raise ReplayError(f"event {event.get('n')} ({event['type']}) on {task}: {state}")
+        stands = "not in the plan" if run is None else run.status.value
+        raise ReplayError(f"event {event.get('n')} ({event['type']}) on {task}: {stands}")
     return run
 
 
-def _on_start(session: Session, event: Event) -> None:
-    for task in event["tasks"]:
-        run = _run(session, {**event, "task": task}, Status.PENDING)
-        run.status, run.start, run.attempt = Status.RUNNING, session.clock, run.attempt + 1
-        run.gestures, run.gesture_base, run.end = 0, None, None
+def _with_runs(state: RunState, changed: dict[str, TaskRun], **fields: Any) -> RunState:
+    return replace(state, runs=MappingProxyType({**state.runs, **changed}), **fields)
 
 
-def _on_done(session: Session, event: Event) -> None:
-    run = _run(session, event, Status.RUNNING, Status.AWAITING)
-    run.status, run.end = Status.DONE, session.clock
+def _said(state: RunState, message: str) -> tuple[str, ...]:
+    return (*state.messages, message)
 
 
-def _on_await(session: Session, event: Event) -> None:
-    run = _run(session, event, Status.RUNNING)
-    run.status, run.end, run.gesture_base = Status.AWAITING, session.clock, session.clock
+def _on_start(context: RunContext, state: RunState, event: Event) -> RunState:
+    for task in event["tasks"]:  # one at a time: a task named twice is running the second time
+        run = _run(state, event, Status.PENDING, task=task)
+        state = _with_runs(state, {task: replace(
+            run, status=Status.RUNNING, start=state.clock, attempt=run.attempt + 1, gestures=0,
+            gesture_base=None, end=None)})
+    return state
 
 
-def _on_ack(session: Session, event: Event) -> None:
-    run = _run(session, event, Status.RUNNING, Status.AWAITING)
-    run.status, run.end = Status.DONE, session.clock
+def _on_end_of_task(context: RunContext, state: RunState, event: Event) -> RunState:
+    """`done` (by itself) and `ack` (a gesture) end a running or awaited task alike."""
+    run = _run(state, event, Status.RUNNING, Status.AWAITING)
+    return _with_runs(state, {event["task"]: replace(run, status=Status.DONE, end=state.clock)})
 
 
-def _on_warn(session: Session, event: Event) -> None:
-    run = _run(session, event, Status.AWAITING)
-    run.gestures += 1
-    run.gesture_base = session.clock
-    session.messages.append(f"⚠ {event['message']}")
+def _on_await(context: RunContext, state: RunState, event: Event) -> RunState:
+    run = _run(state, event, Status.RUNNING)
+    return _with_runs(state, {event["task"]: replace(
+        run, status=Status.AWAITING, end=state.clock, gesture_base=state.clock)})
 
 
-def _on_reject(session: Session, event: Event) -> None:
-    run = _run(session, event, Status.PENDING, Status.RUNNING, Status.AWAITING)
-    task = event["task"]
-    if run.status is not Status.PENDING:  # the group it started with goes back, too
-        for peer in session.groups.get(task, (task,)):
-            peer_run = session.runs[peer]
-            peer_run.status, peer_run.start, peer_run.end = Status.PENDING, None, None
-    else:
-        run.attempt += 1
-    session.forbidden.add((task, event["agent"]))
-    session.replan_pending = (task, event["agent"])
-    session.messages.append(f"✗ {event['agent']} declined {task}")
+def _on_warn(context: RunContext, state: RunState, event: Event) -> RunState:
+    run = _run(state, event, Status.AWAITING)
+    return _with_runs(state, {event["task"]: replace(
+        run, gestures=run.gestures + 1, gesture_base=state.clock)},
+        messages=_said(state, f"⚠ {event['message']}"))
 
 
-def _on_replan(session: Session, event: Event) -> None:
-    session.replan_pending = None
-    for agent, betas in (event.get("weights") or {}).items():
-        session.weights[agent] = dict(betas)
-    session.set_allocation(Allocation.from_event(event))
-    session.messages.append(f"↻ replanned ({event.get('reason', 'reject')}): cost "
-                            f"{number(event.get('cost'))}, makespan "
-                            f"{number(event.get('makespan'))}")
-
-
-def _on_replan_failed(session: Session, event: Event) -> None:
-    session.replan_pending = None
+def _on_reject(context: RunContext, state: RunState, event: Event) -> RunState:
+    run = _run(state, event, Status.PENDING, Status.RUNNING, Status.AWAITING)
     task, agent = event["task"], event["agent"]
-    session.forbidden.discard((task, agent))
-    session.runs[task].blocked = True
-    session.messages.append(f"⚠ {event['message']}; {task} waits for {agent} (press a to accept)")
+    if run.status is not Status.PENDING:  # the group it started with goes back, too
+        changed = {peer: replace(state.runs[peer], status=Status.PENDING, start=None, end=None)
+                   for peer in state.structure.groups.get(task, (task,))}
+    else:
+        changed = {task: replace(run, attempt=run.attempt + 1)}
+    return _with_runs(state, changed, forbidden=state.forbidden | {(task, agent)},
+                      replan_pending=(task, agent),
+                      messages=_said(state, f"✗ {agent} declined {task}"))
 
 
-def _on_accept(session: Session, event: Event) -> None:
-    run = _run(session, event, Status.PENDING)
-    run.blocked, run.accepted = False, True
+def _on_replan(context: RunContext, state: RunState, event: Event) -> RunState:
+    weighted = with_weights(state, event.get("weights") or {})
+    moved = with_allocation(context, weighted, Allocation.from_event(event))
+    return replace(moved, replan_pending=None, messages=_said(
+        state, f"↻ replanned ({event.get('reason', 'reject')}): cost "
+               f"{number(event.get('cost'))}, makespan {number(event.get('makespan'))}"))
 
 
-def _on_end(session: Session, event: Event) -> None:
-    session.finished = True
-    shift = f" (the shift's {session.cycles} cycles)" if session.cycles > 1 else ""
-    session.messages.append(f"✓ assembly done at {session.clock:.1f} s{shift}")
+def _on_replan_failed(context: RunContext, state: RunState, event: Event) -> RunState:
+    task, agent = event["task"], event["agent"]
+    return _with_runs(state, {task: replace(state.runs[task], blocked=True)},
+                      replan_pending=None, forbidden=state.forbidden - {(task, agent)},
+                      messages=_said(state, f"⚠ {event['message']}; {task} waits for {agent} "
+                                            "(press a to accept)"))
 
 
-def _on_cycle(session: Session, event: Event) -> None:
-    """A cycle of a shift is done and the next starts (Session.next_cycle)."""
+def _on_accept(context: RunContext, state: RunState, event: Event) -> RunState:
+    run = _run(state, event, Status.PENDING)
+    return _with_runs(state, {event["task"]: replace(run, blocked=False, accepted=True)})
+
+
+def _on_end(context: RunContext, state: RunState, event: Event) -> RunState:
+    shift = f" (the shift's {context.cycles} cycles)" if context.cycles > 1 else ""
+    return replace(state, finished=True,
+                   messages=_said(state, f"✓ assembly done at {state.clock:.1f} s{shift}"))
+
+
+def _on_cycle(context: RunContext, state: RunState, event: Event) -> RunState:
+    """A cycle of a shift is done and the next starts (state.next_cycle)."""
     index = event.get("index")
-    if index != session.cycle + 1 or session.cycle >= session.cycles or not all(
-            r.status is Status.DONE for r in session.runs.values()):
+    if index != state.cycle + 1 or state.cycle >= context.cycles or not state.all_done():
         raise ReplayError(f"event {event.get('n')} starts cycle {index} while cycle "
-                          f"{session.cycle} of {session.cycles} is under way")
-    session.messages.append(f"✓ cycle {session.cycle} of {session.cycles} done at "
-                            f"{session.clock:.1f} s; cycle {index} starts")
-    session.next_cycle()
+                          f"{state.cycle} of {context.cycles} is under way")
+    told = replace(state, messages=_said(
+        state, f"✓ cycle {state.cycle} of {context.cycles} done at {state.clock:.1f} s; "
+               f"cycle {index} starts"))
+    return next_cycle(context, told)
 
 
-def _on_stop(session: Session, event: Event) -> None:
-    """The run was stopped here: nothing changes but the clock (set by `apply`)."""
+def _on_stop(context: RunContext, state: RunState, event: Event) -> RunState:
+    """The run was stopped here: nothing changes but the clock."""
+    return state
 
 
-_HANDLERS: dict[str, Callable[[Session, Event], None]] = {
-    "start": _on_start, "done": _on_done, "await": _on_await, "ack": _on_ack, "warn": _on_warn,
-    "reject": _on_reject, "replan": _on_replan, "replan_failed": _on_replan_failed,
-    "accept": _on_accept, "end": _on_end, "stop": _on_stop, "cycle": _on_cycle,
+_HANDLERS: dict[str, Callable[[RunContext, RunState, Event], RunState]] = {
+    "start": _on_start, "done": _on_end_of_task, "await": _on_await, "ack": _on_end_of_task,
+    "warn": _on_warn, "reject": _on_reject, "replan": _on_replan,
+    "replan_failed": _on_replan_failed, "accept": _on_accept, "end": _on_end, "stop": _on_stop,
+    "cycle": _on_cycle,
 }
 """Every event type a run log holds, and what it does."""
