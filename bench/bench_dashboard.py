@@ -8,9 +8,10 @@ Per event, the key `n` (apply the next event) is pressed and timed until Textual
 and repainted; the Session's own share (`step` alone) is timed apart. Textual runs headless here,
 so the figures leave out only the terminal's own drawing.
 
-The 200-task plan is a real compiled plan: a generated AND/OR instance (bench/instances.py, with
-alternatives) solved by CP-SAT and written by compiler.plan.build_plan; half its agents are then
-made workers and every step given a static torque, so that gestures and fatigue run too.
+The 200-task plan is the run tests' generated plan (tests/exec_fixtures.py `big_plan`): robots
+feed parts, workers join them pairwise with a robot holding, every step with a static torque and
+every agent with its fatigue model, so that gestures, hand-overs and fatigue run too; it passes
+`verify`, as `run` requires.
 """
 
 from __future__ import annotations
@@ -40,26 +41,16 @@ def example_plan(where: Path) -> Path:
     return path
 
 
-def big_plan(where: Path, tasks: int, agents: int = 4) -> Path:
-    sys.path.insert(0, str(ROOT))
-    from bench.instances import spec_for, with_tasks
-    from compiler.plan import build_plan
-    from compiler.solve.api import solve
+def big_plan(where: Path, tasks: int) -> Path:
+    """The run tests' generated plan of about `tasks` tasks (tests/exec_fixtures.py): robots feed
+    parts that workers join pairwise with a robot holding, every step with a static torque and
+    every agent with its fatigue model, so that gestures, hand-overs and fatigue all run. (The
+    plan this bench once generated from a solver's answer carried no fatigue model and does not
+    verify: `run` refuses it.)"""
+    sys.path[:0] = [str(ROOT), str(ROOT / "tests")]
+    from exec_fixtures import big_plan as generated
 
-    instance = with_tasks(tasks, agents, seed=1)
-    solution = solve(instance.graph, instance.costs, time_limit=20.0)
-    plan = build_plan(spec_for(instance), instance.graph, instance.costs, solution)
-    data = json.loads(plan.to_json())
-    for k, agent in enumerate(data["agents"]):
-        agent["kind"] = "human" if k % 2 else "robot"
-    for task in data["tasks"]:
-        for k, (agent, cost) in enumerate(task["costs"].items()):
-            joints = [f"{agent}_j{j}" for j in range(7)]
-            cost["steps"] = [{"skill": "hold", "pose": "bench", "duration": cost["duration"],
-                              "load": 0.5, "force": 0.0,
-                              "reach": {"R": 90, "N": 100, "D": 0.9, "hand": None, "q": {}},
-                              "tau": {j: 0.5 + 0.1 * ((i + k) % 5) for i, j in
-                                      enumerate(joints)}, "V": 0.0}]
+    data = generated(tasks)
     path = where / f"big{len(data['tasks'])}.plan.json"
     path.write_text(json.dumps(data), encoding="utf-8")
     return path
