@@ -11,6 +11,7 @@ from __future__ import annotations
 import itertools
 import re
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -140,3 +141,50 @@ def test_the_plans_own_weights_give_back_every_total(golden: Path) -> None:
                 assert reweighted(cost, own, other) == pytest.approx(expected, rel=1e-12)
             checked += 1
     assert checked > 0
+
+
+def _golden_plan(name: str) -> Any:
+    import json
+
+    from compiler.plan.model import Plan
+
+    data = json.loads((ROOT / "tests" / "golden" / f"{name}.golden.json").read_text())
+    data["solver"].setdefault("wall_s", 0.0)
+    return Plan.model_validate(data)
+
+
+def test_verify_checks_every_term_of_the_registry_from_the_costs_own_indices() -> None:
+    """`verify` recomputes each term through the registry (`Term.of_indices`) and names the
+    term that is wrong: a complexity of 0.5 on a finite cost (eq. 1 gives 0 to an agent with
+    every skill) was only a wrong total before, the term itself unnamed."""
+    from compiler.plan.verify_physics import physics_violations
+
+    plan = _golden_plan("aluminium_frame")
+    assert [v for v in physics_violations(plan) if v.kind == "cost-terms"] == []
+    task = next(t for t in plan.tasks if t.agent is not None)
+    cost = task.costs[task.agent]
+    tampered = plan.model_copy(deep=True)
+    entry = tampered.task(task.name).costs[task.agent]
+    object.__setattr__(entry, "complexity", 0.5)
+    said = [v.message for v in physics_violations(tampered) if v.kind == "cost-terms"]
+    assert any("the complexity term is 0.5" in m for m in said), said
+    assert cost.complexity == 0.0
+
+
+def test_the_reports_terms_are_the_registrys_in_its_order(tmp_path: Path) -> None:
+    """The report's "why this agent" columns and its chart of terms come from the registry:
+    each term's formula heads its column (its index beside it where it has one) and names its
+    bar, in eq. (7)'s order."""
+    from pictures_helpers import figures_of
+
+    from compiler.cost.terms import TERMS
+    from compiler.pictures.report_html import WHY_HEAD, write_report
+
+    heads = [h for t in TERMS for h in (t.formula, t.index_head) if h]
+    assert WHY_HEAD[1:1 + len(heads)] == heads
+    out = tmp_path / "report.html"
+    write_report(_golden_plan("aluminium_frame"), out)
+    bars = [trace for figure in figures_of(out.read_text()).values() for trace in figure["data"]
+            if trace.get("type") == "bar" and trace.get("meta", {}).get("role") in
+            {t.name for t in TERMS}]
+    assert [b["name"] for b in bars] == [t.formula for t in TERMS]

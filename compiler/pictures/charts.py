@@ -19,7 +19,7 @@ from __future__ import annotations
 from collections.abc import Iterator, Sequence
 from typing import TYPE_CHECKING, TypeVar
 
-from compiler.pictures import terms
+from compiler.cost.terms import TERMS
 from compiler.pictures.figures import FatigueBar, GanttBar, ReachBar, Why
 from compiler.pictures.graph_layout import GraphLayout
 from compiler.pictures.text import plotly as esc
@@ -30,8 +30,8 @@ if TYPE_CHECKING:
 
 PALETTE = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf", "#8c564b",
            "#e377c2")
-TERMS = (("complexity", terms.T_HEAD, "#7f7f7f"), ("dexterity", terms.D_HEAD, "#1f77b4"),
-         ("effort", terms.V_HEAD, "#ff7f0e"))
+TERM_COLOURS = {"complexity": "#7f7f7f", "dexterity": "#1f77b4", "effort": "#ff7f0e"}
+"""Each term's colour in the chart of terms (a term not named here takes the palette's)."""
 TEMPLATE = "plotly_white"
 BAR = 0.5
 """A Gantt bar's height, in rows: its task's name inside it, the hourglass above it."""
@@ -187,18 +187,16 @@ def terms_figure(plan: Plan, comparisons: Sequence[Why]) -> go.Figure:
     x = [[esc(t) for t, _ in slots],
          [esc(a) + (" ✓" if (t, a) in by and by[(t, a)].assigned else "") for t, a in slots]]
     finite = [s in by and by[s].cost.total is not None for s in slots]
-    beside = {"complexity": ["" for _ in slots],
-              "dexterity": [f" (D {esc(terms.ds_text(by[s].cost))})" if ok else ""
-                            for s, ok in zip(slots, finite, strict=True)],
-              "effort": [f" (V {by[s].cost.V:.3f})" if ok else ""
-                         for s, ok in zip(slots, finite, strict=True)]}
     fig = go.Figure()
-    for key, label, colour in TERMS:
-        values = [getattr(by[s].cost, key) if ok else None
+    for k, term in enumerate(TERMS):
+        values = [term.weighted(by[s].cost) if ok else None
                   for s, ok in zip(slots, finite, strict=True)]
-        fig.add_trace(go.Bar(name=label, x=x, y=values, marker={"color": colour},
-                             customdata=beside[key], meta={"role": key, "slots": slots},
-                             hovertemplate=("%{x}: %{y:.4f}%{customdata}<extra>" + label
+        beside = [f" ({term.symbol} {esc(term.index(by[s].cost))})" if ok and term.index else ""
+                  for s, ok in zip(slots, finite, strict=True)]
+        colour = TERM_COLOURS.get(term.name, PALETTE[k % len(PALETTE)])
+        fig.add_trace(go.Bar(name=term.formula, x=x, y=values, marker={"color": colour},
+                             customdata=beside, meta={"role": term.name, "slots": slots},
+                             hovertemplate=("%{x}: %{y:.4f}%{customdata}<extra>" + term.formula
                                             + "</extra>")))
     infinite = [s for s in slots if s in by and by[s].cost.total is None]
     fig.add_trace(go.Scatter(

@@ -15,7 +15,9 @@ from pathlib import Path
 
 from compiler.base.atomic import write_text_atomic
 from compiler.base.version import __version__
-from compiler.pictures import charts, figures, terms
+from compiler.cost.table import AgentTaskCost
+from compiler.cost.terms import TERMS, Term
+from compiler.pictures import charts, figures
 from compiler.pictures.graph_layout import layout
 from compiler.plan import Plan
 
@@ -126,10 +128,16 @@ def _table_two(plan: Plan) -> str:
     return _table(head, rows, "table-two")
 
 
-WHY_HEAD = ["agent", terms.T_HEAD, terms.D_HEAD, "D at its poses", terms.V_HEAD, "V at end",
+WHY_HEAD = ["agent", *(head for term in TERMS for head in (term.formula, term.index_head) if head),
             "total", "duration (s)", "hand", "why ∞"]
 """The columns of a task's "why this agent" table: each weighted term of eq. (7) named for
 what it is (a fully reachable pose has a dexterity term of 0), D and V beside their terms."""
+
+
+def _term_cells(term: Term, cost: AgentTaskCost) -> str:
+    """A term's weighted value, and its index beside it where it has one."""
+    index = "" if term.index is None else f'<td class="num">{_e(term.index(cost))}</td>'
+    return _cell(term.weighted(cost)) + index
 
 
 def _why(plan: Plan, comparisons: Sequence[figures.Why]) -> str:
@@ -142,9 +150,7 @@ def _why(plan: Plan, comparisons: Sequence[figures.Why]) -> str:
             mark = " ✓" if c.assigned else ""
             rows.append(
                 f'<tr{cls} data-agent="{_e(c.agent)}"><td>{_e(c.agent)}{mark}</td>'
-                f"{_cell(cost.complexity)}{_cell(cost.dexterity)}"
-                f'<td class="num">{_e(terms.ds_text(cost))}</td>{_cell(cost.effort)}'
-                f'<td class="num">{cost.V:.3f}</td>{_cell(cost.total)}'
+                + "".join(_term_cells(term, cost) for term in TERMS) + f"{_cell(cost.total)}"
                 f'<td class="num">{cost.duration:g}</td><td>{_e(cost.hand or "-")}</td>'
                 f"<td>{_e(cost.reason or '')}</td></tr>")
         blocks.append(f'<section class="why" data-task="{_e(w.task)}"><h3>{_e(w.task)}</h3>'

@@ -11,12 +11,14 @@ every number is the plan's.
 from __future__ import annotations
 
 from compiler.cost.table import AgentTaskCost
+from compiler.cost.terms import TERMS, ds_text, pose_ds
 from compiler.plan.model import Plan
 
-T_HEAD = "T"
-D_HEAD = "βD·Σ|log D|"
+_BY_NAME = {term.name: term for term in TERMS}
+T_HEAD = _BY_NAME["complexity"].formula
+D_HEAD = _BY_NAME["dexterity"].formula
 """The dexterity term's column head and legend (eq. 7)."""
-V_HEAD = "βV·|log(1 − V)|"
+V_HEAD = _BY_NAME["effort"].formula
 """The effort term's column head and legend (eq. 7)."""
 
 
@@ -26,21 +28,6 @@ def weights(plan: Plan, agent: str) -> tuple[float, float]:
     if found is None:
         return 1.0, 1.0
     return found.weights.dexterity, found.weights.effort
-
-
-def pose_ds(cost: AgentTaskCost) -> list[tuple[str, float]]:
-    """(pose, D) of every step of the chain with a pose and an index: the D the term sums."""
-    return [(s.pose, s.reach.D) for s in cost.steps if s.pose is not None and s.reach is not None]
-
-
-def ds_text(cost: AgentTaskCost) -> str:
-    """D at each pose of the chain, in the chain's order ('-' when no step has one)."""
-    found = pose_ds(cost)
-    if not found:
-        return "-"
-    if len({pose for pose, _ in found}) == 1:
-        return f"{found[0][1]:.2f}"
-    return ", ".join(f"{d:.2f} at {pose}" for pose, d in found)
 
 
 def _named(beta: float, term: str) -> str:

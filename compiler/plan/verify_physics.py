@@ -33,6 +33,7 @@ from compiler.base.defaults import UNLOADED_BELOW
 from compiler.base.resources import plan_urdf
 from compiler.bodies.urdf import ModelError
 from compiler.cost.table import AgentTaskCost, StepCost
+from compiler.cost.terms import TERMS
 from compiler.plan.model import Plan, PlanAgent, PlanPose
 from compiler.plan.violation import Violation
 
@@ -431,17 +432,16 @@ def _compare(task: str, agent: str, cost: AgentTaskCost, means: Sequence[float],
 
 # -- eq. (7) ------------------------------------------------------------------------------------
 def _terms(task: str, agent: PlanAgent, cost: AgentTaskCost) -> list[Violation]:
+    """Every term of eq. (7) (the registry's, compiler.cost.terms) and the total, from the
+    cost's own indices and the agent's betas."""
     out: list[Violation] = []
-    w = agent.weights
-    dexterity = 0.0
-    for step in cost.steps:
-        if step.pose is not None and step.reach is not None and step.reach.D > 0:
-            dexterity += w.dexterity * abs(math.log(step.reach.D))
-    effort = w.effort * abs(math.log1p(-cost.V)) if cost.V < 1.0 else math.inf
-    checks = (("dexterity", cost.dexterity, dexterity), ("effort", cost.effort, effort),
-              ("total", cost.total, w.complexity * (cost.complexity or 0.0) + dexterity + effort))
-    for name, stated, expected in checks:
-        if stated is None or abs(stated - expected) > COST_TOL * (1.0 + abs(expected)):
+    betas = agent.weights.model_dump()
+    expected = {term.name: term.of_indices(cost, betas[term.name]) for term in TERMS}
+    checks = [*((term.name, term.weighted(cost), expected[term.name]) for term in TERMS),
+              ("total", cost.total, sum(expected.values()))]
+    for name, stated, expected_value in checks:
+        if stated is None or abs(stated - expected_value) > COST_TOL * (1.0 + abs(expected_value)):
             out.append(Violation("cost-terms", f"'{task}' on '{agent.name}': the {name} term is "
-                                 f"{stated}, eq. (7) from its D and V gives {expected:.6g}"))
+                                 f"{stated}, eq. (7) from its D and V gives "
+                                 f"{expected_value:.6g}"))
     return out
