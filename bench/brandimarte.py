@@ -20,7 +20,6 @@ from __future__ import annotations
 from bench.instances import Instance, Params, _finite, span
 from compiler.andor.graph import AndOrGraph, Hyperarc, Node, TaskNode
 from compiler.cost.table import AgentTaskCost, CostTable
-from compiler.language.spec import SkillUse, Task
 
 MK08 = "\n".join((
     "20 10",
@@ -105,8 +104,7 @@ def fjsp_instance(text: str = MK08, jobs: int | None = None) -> Instance:
         nonlocal line
         line += 1
         where = span(line)
-        use = SkillUse(skill="place", span=where)
-        tasks[name] = TaskNode(name, arc, Task(name=name, chain=(use,), named=True, span=where))
+        tasks[name] = TaskNode(name, arc, where, ("place",))
         longest = max(times.values())
         table[name] = {a: (_finite(1.0, times[a]) if a in times else
                            AgentTaskCost.infinite(f"{a} cannot do this operation", longest))

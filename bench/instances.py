@@ -22,9 +22,7 @@ from compiler.language.spec import (
     Assembly,
     Placement,
     Settings,
-    SkillUse,
     Spec,
-    Task,
     Threshold,
     Weights,
 )
@@ -212,9 +210,8 @@ def _graph(b: _Builder, parts: list[str]) -> AndOrGraph:
     tasks: dict[str, TaskNode] = {}
     for arc in b.arcs.values():
         for task in arc.tasks:
-            use = SkillUse(skill=SKILLS[sum(map(ord, task)) % len(SKILLS)], span=arc.span)
-            tasks[task] = TaskNode(task, arc.name, Task(name=task, chain=(use,), named=True,
-                                                        span=arc.span))
+            skill = SKILLS[sum(map(ord, task)) % len(SKILLS)]
+            tasks[task] = TaskNode(task, arc.name, arc.span, (skill,))
     return AndOrGraph("goal", nodes, dict(b.arcs), tasks, order)
 
 
@@ -366,9 +363,7 @@ def paper_frame() -> Instance:
     for arc in arcs.values():
         for name in arc.tasks:
             where = span(lines[name], 5)
-            use = SkillUse(skill=skills[name], span=where)
-            tasks[name] = TaskNode(name, arc.name, Task(name=name, chain=(use,),
-                                                        named=name not in arc.name, span=where))
+            tasks[name] = TaskNode(name, arc.name, where, (skills[name],))
     agents = ("cobot", "operator")
     table = {
         name: {

@@ -188,3 +188,32 @@ def test_the_reports_terms_are_the_registrys_in_its_order(tmp_path: Path) -> Non
             if trace.get("type") == "bar" and trace.get("meta", {}).get("role") in
             {t.name for t in TERMS}]
     assert [b["name"] for b in bars] == [t.formula for t in TERMS]
+
+
+@pytest.mark.parametrize("example", ["aluminium_frame", "motor_mount", "control_box"])
+def test_a_plan_carries_the_whole_and_or_graph_of_its_spec(example: str) -> None:
+    """A run and a replan read the AND/OR graph out of the plan file (`Plan.graph`), with no
+    stand-in: every node, hyperarc and task the spec's graph has, each task with its skills and
+    the place it was written (a plan's graph once held placeholder tasks with empty chains)."""
+    from compiler.andor.load import load
+
+    spec_graph = load(ROOT / "examples" / f"{example}.asm").graph
+    plan_graph = _golden_plan(example).graph()
+    assert plan_graph.goal == spec_graph.goal
+    assert plan_graph.topological_nodes() == spec_graph.topological_nodes()
+
+    def node(n: Any) -> tuple[Any, ...]:
+        return (n.name, n.parts, n.is_part, n.hyperarcs)
+
+    def arc(h: Any) -> tuple[Any, ...]:
+        return (h.name, h.kind, h.makes, h.children, h.stages)
+
+    def task(t: Any) -> tuple[Any, ...]:
+        return (t.name, t.hyperarc, t.skills, t.span.line, t.span.column)
+
+    assert {k: node(n) for k, n in plan_graph.nodes.items()} == {
+        k: node(n) for k, n in spec_graph.nodes.items()}
+    assert {k: arc(h) for k, h in plan_graph.hyperarcs.items()} == {
+        k: arc(h) for k, h in spec_graph.hyperarcs.items()}
+    assert {k: task(t) for k, t in plan_graph.tasks.items()} == {
+        k: task(t) for k, t in spec_graph.tasks.items()}

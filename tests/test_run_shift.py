@@ -17,7 +17,6 @@ from exec_fixtures import as_plan, frame_plan
 from compiler.execution.events import WorkerSim
 from compiler.execution.runlog import open_run
 from compiler.execution.session import Session
-from compiler.execution.team import team_of
 
 ROOT = Path(__file__).resolve().parents[1]
 PLAN = as_plan(frame_plan())
@@ -55,7 +54,7 @@ def test_a_shift_runs_its_cycles_one_after_the_other_and_carries_fatigue() -> No
 
 
 def test_a_session_starts_from_a_given_fatigue_state() -> None:
-    team = team_of(PLAN)
+    team = PLAN.fatigue_models()
     params = team["operator"].params
     tired = np.full(len(params.joints), 0.6)
     session = Session(PLAN, sim=SIM, seed=3, initial_fatigue={"operator": tired})

@@ -24,7 +24,6 @@ from compiler.cost.terms import TERMS as COST_TERMS_TABLE
 from compiler.execution.allocation import Allocation
 from compiler.execution.runlog import RunStart
 from compiler.execution.session import Session
-from compiler.execution.team import reweighted_costs
 
 TERMS: tuple[str, ...] = tuple(term.name for term in COST_TERMS_TABLE)
 Job = Callable[[Progress], RunStart]
@@ -205,7 +204,7 @@ def _field_id(index: int, agent: str, term: str) -> str:
 def describe(session: Session, weights: dict[str, dict[str, float]], answer: Allocation) -> Text:
     """The answer beside the plan in force, both costed with the new weights."""
     merged = {**session.weights, **weights}
-    costs = reweighted_costs(session.plan, merged)
+    costs = session.plan.reweighted_costs(merged)
     now_cost = _cost(costs, session.allocation.tasks)
     text = Text()
     text.append(f"re-solved: cost {_fmt(answer.cost)}, makespan {_fmt(answer.makespan)} s\n")

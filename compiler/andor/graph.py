@@ -16,7 +16,7 @@ from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
 
 from compiler.base.diagnostics import Collector, Span, did_you_mean
-from compiler.language.spec import Join, Spec, Task, TaskStep, TogetherStep
+from compiler.language.spec import Join, Spec, TaskStep, TogetherStep
 
 Group = tuple[str, ...]
 """Task names that start together (one name: an ordinary task)."""
@@ -59,13 +59,15 @@ class Hyperarc:
 
 @dataclass(frozen=True)
 class TaskNode:
+    """A task in the graph: its name, the hyperarc it belongs to, where it is written and the
+    skills it uses, in order. Its chain of skill uses (poses, loads, forces) is the spec's
+    (`Spec.task_by_name`), which only the cost stage reads: the solver, a run and a plan file
+    need only these four, so a plan file carries the whole graph."""
+
     name: str
     hyperarc: str
-    task: Task
-
-    @property
-    def span(self) -> Span:
-        return self.task.span
+    span: Span
+    skills: tuple[str, ...]
 
 
 @dataclass
@@ -179,7 +181,9 @@ def build_graph(spec: Spec) -> AndOrGraph:
     tasks: dict[str, TaskNode] = {}
     for arc in hyperarcs.values():
         for task_name in arc.tasks:
-            tasks[task_name] = TaskNode(task_name, arc.name, _find_task(spec, task_name))
+            task = spec.task_by_name[task_name]
+            tasks[task_name] = TaskNode(task_name, arc.name, task.span,
+                                        tuple(use.skill for use in task.chain))
     _check_joins(spec, errors)
     errors.raise_if_any()
 
@@ -327,13 +331,6 @@ def _other_kind(spec: Spec, name: str) -> str:
 
 def _set(names: frozenset[str] | set[str]) -> str:
     return "{" + ", ".join(sorted(names)) + "}"
-
-
-def _find_task(spec: Spec, name: str) -> Task:
-    for task in spec.tasks():
-        if task.name == name:
-            return task
-    raise KeyError(name)
 
 
 def _check_cycles(

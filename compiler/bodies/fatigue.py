@@ -50,6 +50,20 @@ class JointParameters:
 
 
 @dataclass(frozen=True)
+class FatigueModel:
+    """One agent's fatigue model as a plan carries it (`fatigue_joints`): its tracked joints'
+    parameters, and the index sets of its arms that eq. (6) averages over."""
+
+    params: JointParameters
+    arms: tuple[tuple[int, ...], ...]
+    """V of the agent at a moment is the larger mean over these (the loaded arm)."""
+
+    def v(self, joints: np.ndarray) -> float:
+        """Eq. (6) of the joints' V."""
+        return arm_fatigue(joints, self.arms)
+
+
+@dataclass(frozen=True)
 class Profile:
     """What an agent's joints go through during one task: the input of eqs. (4)-(5)."""
 

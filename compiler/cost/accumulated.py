@@ -106,7 +106,7 @@ def _priced(builder: CostBuilder, agent_name: str, task: str, v: np.ndarray,
     options = builder.options.get((task, agent_name))
     if options is None or old.complexity is None:
         return None
-    if payload_exceeded(builder.graph.tasks[task].task, agent, builder.spec, builder.graph):
+    if payload_exceeded(builder.spec.task_by_name[task], agent, builder.spec, builder.graph):
         return None  # infinite whatever the fatigue: the load is over the payload
     scored = [builder.score(agent, o, v) for o in options]
     chosen = pick_hand([s.total for s in scored])

@@ -329,8 +329,9 @@ class CostBuilder:
 
     def table(self) -> CostTable:
         costs: dict[str, dict[str, AgentTaskCost]] = {}
-        for name, node in self.graph.tasks.items():
-            costs[name] = {a.name: self.task_cost(node.task, a) for a in self.spec.agents.values()}
+        for name in self.graph.tasks:
+            task = self.spec.task_by_name[name]
+            costs[name] = {a.name: self.task_cost(task, a) for a in self.spec.agents.values()}
         return CostTable(costs=costs)
 
 

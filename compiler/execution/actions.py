@@ -11,7 +11,6 @@ from collections.abc import Mapping
 from compiler.execution.allocation import Allocation
 from compiler.execution.events import ActionError, Event, Status
 from compiler.execution.state import RunContext, RunState
-from compiler.execution.team import reweighted_costs
 
 
 def acknowledgement(context: RunContext, state: RunState, now: float,
@@ -68,7 +67,7 @@ def what_if(context: RunContext, state: RunState, weights: Mapping[str, Mapping[
     if context.replan is None:
         return None
     merged = {**state.weights, **{a: dict(w) for a, w in weights.items()}}
-    return context.replan(state.replan_request(reweighted_costs(context.plan, merged)))
+    return context.replan(state.replan_request(context.plan.reweighted_costs(merged)))
 
 
 def adoption(state: RunState, now: float, allocation: Allocation,

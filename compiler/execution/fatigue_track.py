@@ -19,7 +19,7 @@ from types import MappingProxyType
 import numpy as np
 
 from compiler.bodies import fatigue
-from compiler.execution.team import AgentFatigue
+from compiler.bodies.fatigue import FatigueModel
 from compiler.plan.model import Plan
 
 Busy = Callable[[str], "tuple[str, float] | None"]
@@ -63,7 +63,7 @@ class RunFatigue:
     """The team's fatigue models in a run and the plan's torques: what never changes in it."""
 
     plan: Plan
-    team: Mapping[str, AgentFatigue]
+    team: Mapping[str, FatigueModel]
 
     def rested(self, initial: Mapping[str, np.ndarray] | None = None) -> FatigueState:
         """Every agent at time 0: rested, or `initial` (each agent's fatigue joints in the order
@@ -79,7 +79,7 @@ class RunFatigue:
 
     def mean(self, agent: str, v: np.ndarray) -> float:
         """Eq. (6): the larger mean over the agent's arms."""
-        return fatigue.arm_fatigue(v, self.team[agent].arms)
+        return self.team[agent].v(v)
 
     def _segments(self, agent: str, busy: Busy, t0: float, t1: float
                   ) -> list[tuple[float, np.ndarray | None]]:

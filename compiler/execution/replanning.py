@@ -1,9 +1,9 @@
 """Replanning during a run: the rest of the plan solved again, with the work that happened pinned.
 
 `SolverReplan` re-solves with CP-SAT from the plan file alone: the plan carries its whole AND/OR
-graph and cost table (compiler.plan.graph). Its imports happen in `prepare()`, on the first call
-at the latest: a run that never replans never loads OR-Tools, and a dashboard can prepare in a
-background thread.
+graph and cost table (`Plan.graph`, `Plan.cost_table`). Its imports happen in `prepare()`, on
+the first call at the latest: a run that never replans never loads OR-Tools, and a dashboard can
+prepare in a background thread.
 """
 
 from __future__ import annotations
@@ -28,10 +28,9 @@ class SolverReplan:
     def prepare(self) -> tuple[Any, CostTable]:
         """The plan's graph and cost table, and the solver loaded (the slow part)."""
         if self._ready is None:
-            from compiler.plan.graph import costs_of, graph_of
             from compiler.solve import api  # noqa: F401  (the import is the slow part)
 
-            self._ready = (graph_of(self.plan), costs_of(self.plan))
+            self._ready = (self.plan.graph(), self.plan.cost_table())
         return self._ready
 
     def __call__(self, request: ReplanRequest) -> Allocation | None:

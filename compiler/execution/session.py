@@ -42,9 +42,8 @@ from compiler.execution.events import (
     WorkerSim,
     draw,
 )
-from compiler.execution.state import RunContext, RunState, initial_state
+from compiler.execution.state import RunContext, RunState, Weights, initial_state
 from compiler.execution.structure import TaskStructure
-from compiler.execution.team import Weights
 from compiler.execution.transitions import traced
 from compiler.plan.model import Plan
 

@@ -26,9 +26,8 @@ from compiler.execution.runlog import (
     log_in_the_way,
     open_run,
 )
-from compiler.execution.team import NoFatigueModel, team_of
 from compiler.language.spec import Spec, require_assembly
-from compiler.plan.model import Plan, PlanFileError
+from compiler.plan.model import NoFatigueModel, Plan, PlanFileError
 from compiler.plan.read import read_plan, write_plan
 from compiler.plan.verify import verify_plan
 from compiler.plan.verify_physics import physics_gaps
@@ -51,7 +50,7 @@ def read_plan_to_run(path: str | Path) -> Plan:
         raise PlanFileError(f"{where} does not verify ({count}; `rolecast verify` says the "
                             "same), so it is not run:\n" + "\n".join(lines))
     try:
-        team_of(plan)  # the run's fatigue is the plan's model, and nothing else
+        plan.fatigue_models()  # the run's fatigue is the plan's model, and nothing else
     except NoFatigueModel as error:
         raise PlanFileError(f"{where}: {error}, so it is not run") from None
     return plan

@@ -23,10 +23,11 @@ from compiler.execution.allocation import Allocation, Replan, ReplanRequest
 from compiler.execution.events import ReplayError, Status, TaskRun, WorkerSim
 from compiler.execution.fatigue_track import FatigueState, RunFatigue
 from compiler.execution.structure import TaskStructure
-from compiler.execution.team import Weights, betas_of, team_of
-from compiler.plan.graph import graph_of
 from compiler.plan.model import Plan
 from compiler.solve.problem import Pin
+
+Weights = Mapping[str, float]
+"""complexity, dexterity, effort: the betas of eq. (7)."""
 
 
 @dataclass(frozen=True)
@@ -49,8 +50,8 @@ class RunContext:
            ) -> RunContext:
         if cycles < 1:
             raise ValueError("a run has at least one cycle")
-        return RunContext(plan, graph_of(plan), RunFatigue(plan, team_of(plan)),
-                          MappingProxyType(betas_of(plan)), cycles, sim, seed, replan)
+        return RunContext(plan, plan.graph(), RunFatigue(plan, plan.fatigue_models()),
+                          MappingProxyType(plan.betas()), cycles, sim, seed, replan)
 
 
 @dataclass(frozen=True)

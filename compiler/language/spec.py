@@ -7,6 +7,7 @@ units here; the units of the source text never travel further than `lower.py`.
 
 from __future__ import annotations
 
+from functools import cached_property
 from typing import Literal
 
 from pydantic import Field
@@ -283,6 +284,15 @@ class Spec(_Model):
         found: list[Task] = [feed.task for feed in self.assembly.feeds]
         for join in self.assembly.joins:
             found.extend(step_tasks(join.steps))
+        return found
+
+    @cached_property
+    def task_by_name(self) -> dict[str, Task]:
+        """Every task by its name: the AND/OR graph holds names and spans, the spec the
+        chains of skill uses the cost stage prices."""
+        found: dict[str, Task] = {}
+        for task in self.tasks():
+            found.setdefault(task.name, task)
         return found
 
 

@@ -9,10 +9,9 @@ from __future__ import annotations
 
 from compiler.execution.allocation import Allocation
 from compiler.execution.structure import TaskStructure
-from compiler.plan.graph import graph_of
 from compiler.plan.model import Plan
 
 
 def gesture_waits(plan: Plan) -> dict[str, str | None]:
     """For every assigned task, the worker whose gesture ends it (None: it ends by itself)."""
-    return dict(TaskStructure.of(plan, graph_of(plan), Allocation.of_plan(plan)).gesture_by)
+    return dict(TaskStructure.of(plan, plan.graph(), Allocation.of_plan(plan)).gesture_by)

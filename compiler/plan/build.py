@@ -118,7 +118,7 @@ def _tasks(graph: AndOrGraph, table: CostTable, solution: Solution,
         done = solution.assignment.get(name)
         span = node.span
         tasks.append(PlanTask(
-            name=name, hyperarc=node.hyperarc, skills=[u.skill for u in node.task.chain],
+            name=name, hyperarc=node.hyperarc, skills=list(node.skills),
             source=Source(file=span.file, line=span.line, column=span.column),
             agent=done.agent if done else None, start=done.start if done else None,
             end=done.end if done else None, pinned=done.pinned if done else False,

@@ -31,12 +31,15 @@ null everywhere; the file never holds inf or NaN.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from functools import cached_property
 from pathlib import Path
 from typing import Any, Literal
 
+import numpy as np
 from pydantic import ConfigDict, Field, PrivateAttr
 
+from compiler.andor.graph import AndOrGraph, Hyperarc, Node, TaskNode
 from compiler.base.choices import (
     AgentKind,
     EffortMode,
@@ -47,9 +50,12 @@ from compiler.base.choices import (
     SolverName,
     ThresholdUnit,
 )
+from compiler.base.diagnostics import Span
 from compiler.base.levels import ObjectiveLevel
 from compiler.base.models import FileModel
-from compiler.cost.table import AgentTaskCost, Triple
+from compiler.bodies.fatigue import FatigueModel, JointParameters
+from compiler.cost.table import AgentTaskCost, CostTable, Triple
+from compiler.cost.weights import reweighted
 
 FORMAT: Literal["rolecast-plan"] = "rolecast-plan"
 VERSION: Literal[1] = 1
@@ -129,6 +135,20 @@ class PlanAgent(_Model):
     @property
     def is_human(self) -> bool:
         return self.kind == "human"
+
+    def fatigue_model(self) -> FatigueModel:
+        """The agent's `fatigue_joints` as the model a run and a shift integrate (eqs. 4-6), in
+        the plan's order (the order of a shift's fatigue state). Nothing re-derives a joint's
+        parameters from the raw `capacity` or `threshold`: a second derivation once counted a
+        `5 %` threshold as 0 Nm, so the dashboard showed V = 0.0175 where the plan said 0.0."""
+        joints = self.fatigue_joints
+        tcps = list(dict.fromkeys(t for j in joints for t in j.arms))
+        arms = tuple(tuple(k for k, j in enumerate(joints) if tcp in j.arms) for tcp in tcps)
+        params = JointParameters(tuple(j.name for j in joints),
+                                 np.array([j.capacity for j in joints], dtype=float),
+                                 np.array([j.threshold for j in joints], dtype=float),
+                                 float(self.recovery))
+        return FatigueModel(params, arms or (tuple(range(len(joints))),))
 
 
 class PlanPose(_Model):
@@ -305,6 +325,66 @@ class Plan(_Model):
         """The hyperarcs that make a node (empty for a part in place, or a name not in the plan)."""
         found = self._by_name["node"].get(node)
         return list(found.hyperarcs) if found is not None else []
+
+    # -- what the plan carries for a run and a replan: the solver's own inputs -------------------
+
+    def graph(self) -> AndOrGraph:
+        """The whole AND/OR graph the plan file describes, as compiler.andor.graph builds it
+        from a spec: every node, hyperarc and task with its span (where its source says it was
+        written) and its skills. A replan and a run need no spec."""
+        tasks = {t.name: TaskNode(t.name, t.hyperarc, _span(self, t.source), tuple(t.skills))
+                 for t in self.tasks}
+        hyperarcs = {
+            h.name: Hyperarc(h.name, h.kind, h.makes, tuple(h.from_),
+                             tuple(tuple(tuple(g) for g in stage) for stage in h.stages),
+                             tasks[h.tasks[0]].span if h.tasks else _span(self))
+            for h in self.hyperarcs}
+        parts = {n.name for n in self.nodes if not n.hyperarcs} | {
+            h.makes for h in self.hyperarcs if h.kind == "feed"}
+        nodes = {n.name: Node(n.name, frozenset(n.parts), n.name in parts, tuple(n.hyperarcs),
+                              hyperarcs[n.hyperarcs[0]].span if n.hyperarcs else _span(self))
+                 for n in self.nodes}
+        return AndOrGraph(self.goal, nodes, hyperarcs, tasks, [n.name for n in self.nodes])
+
+    def cost_table(self) -> CostTable:
+        """The cost table the plan keeps: every task's cost for every agent."""
+        return CostTable(costs={t.name: dict(t.costs) for t in self.tasks})
+
+    def betas(self) -> dict[str, dict[str, float]]:
+        """Every agent's betas of eq. (7), as the plan's costs were computed with."""
+        return {a.name: a.weights.model_dump() for a in self.agents}
+
+    def reweighted_costs(self, weights: Mapping[str, Mapping[str, float]]
+                         ) -> dict[str, dict[str, float | None]]:
+        """Every c(w, task) again with eq. (7) and the given betas (agents absent keep theirs):
+        the what-if's costs."""
+        betas = self.betas()
+        return {task.name: {agent: reweighted(cost, betas[agent], weights.get(agent, betas[agent]))
+                            for agent, cost in task.costs.items()} for task in self.tasks}
+
+    def fatigue_models(self) -> dict[str, FatigueModel]:
+        """Every agent's fatigue model (`PlanAgent.fatigue_model`); NoFatigueModel for a plan
+        whose steps load an agent's joints while it carries none for it."""
+        for agent in self.agents:
+            if not agent.fatigue_joints and any(
+                    step.tau or any(p.tau for p in step.path) for task in self.tasks
+                    if (cost := task.costs.get(agent.name)) for step in cost.steps):
+                raise NoFatigueModel(
+                    f"agent {agent.name}: the plan's steps load its joints but it has no "
+                    "fatigue_joints (a plan of an older rolecast: compile its spec again)")
+        return {a.name: a.fatigue_model() for a in self.agents}
+
+
+def _span(plan: Plan, source: Source | None = None) -> Span:
+    """Where a plan's task was written (its `source`), else the spec's first character."""
+    if source is None:
+        return Span(file=plan.spec.path, line=1, column=1, end_line=1, end_column=1)
+    return Span(file=source.file, line=source.line, column=source.column,
+                end_line=source.line, end_column=source.column + 1)
+
+
+class NoFatigueModel(ValueError):
+    """A plan whose steps load an agent's joints but that carries no `fatigue_joints` for it."""
 
 
 class PlanFileError(ValueError):

@@ -22,8 +22,7 @@ def _cost(value: float | None) -> str:
 
 
 def skills_of(spec: Spec, graph: AndOrGraph, task: str) -> str:
-    chain = graph.tasks[task].task.chain
-    return "+".join(dict.fromkeys(use.skill for use in chain))
+    return "+".join(dict.fromkeys(graph.tasks[task].skills))
 
 
 def table_two(
