@@ -297,21 +297,27 @@ def test_help_says_what_a_scheduler_address_means(command: str, tmp_path: Path) 
     assert "--insecure-scheduler" in text and "--tls-ca-file" in text
 
 
+def _program(tmp_path: Path, main: str, before: str = "") -> subprocess.CompletedProcess[str]:
+    """A program of its own (a local cluster spawns its workers from __main__): `before` at
+    the top, `main` under the main guard; it must exit 0 and print what `main` prints."""
+    script = tmp_path / "program.py"
+    script.write_text("from compiler.base.cluster import dask_client\n" + before
+                      + "if __name__ == '__main__':\n" + main)
+    done = subprocess.run([sys.executable, str(script)], cwd=ROOT, capture_output=True,
+                          text=True, timeout=300, env=dict(os.environ, PYTHONPATH=str(ROOT)))
+    assert done.returncode == 0, done.stderr[-2000:]
+    return done
+
+
 def test_one_process_may_start_the_local_cluster_twice(tmp_path: Path) -> None:
     """A bench (or a program using compiler.base.cluster) starting a second local cluster in
     the same process: the first one's Dask settings, set before distributed was imported, took
     its defaults away when they were undone (KeyError: 'comm')."""
-    code = ("from compiler.base.cluster import dask_client\n"
-            "if __name__ == '__main__':\n"
-            "    for _ in range(2):\n"
-            "        with dask_client(workers=1) as client:\n"
-            "            assert client.submit(sum, [1, 2], pure=False).result() == 3\n"
-            "    print('twice')\n")
-    script = tmp_path / "twice.py"
-    script.write_text(code)
-    done = subprocess.run([sys.executable, str(script)], cwd=ROOT, capture_output=True,
-                          text=True, timeout=300, env=dict(os.environ, PYTHONPATH=str(ROOT)))
-    assert done.returncode == 0 and done.stdout == "twice\n", done.stderr[-2000:]
+    done = _program(tmp_path, "    for _ in range(2):\n"
+                              "        with dask_client(workers=1) as client:\n"
+                              "            assert client.submit(sum, [1, 2]).result() == 3\n"
+                              "    print('twice')\n")
+    assert done.stdout == "twice\n", done.stderr[-2000:]
 
 
 def test_a_heartbeat_that_meets_the_shutdown_is_no_traceback_other_worker_logs_stay(
@@ -320,23 +326,17 @@ def test_a_heartbeat_that_meets_the_shutdown_is_no_traceback_other_worker_logs_s
     with scheduler during heartbeat' and a 40-line traceback after a `layout` that had
     succeeded (seen once under the suite's load: a one-line warning test failed). The worker
     processes drop that message; another error of a worker still reaches the terminal."""
-    code = ("import logging\n"
-            "from compiler.base.cluster import dask_client\n"
-            "def speak():\n"
-            "    log = logging.getLogger('distributed.worker')\n"
-            "    try:\n"
-            "        raise OSError('stream closed')\n"
-            "    except OSError:\n"
-            "        log.exception('Failed to communicate with scheduler during heartbeat.')\n"
-            "    log.error('another worker error')\n"
-            "if __name__ == '__main__':\n"
-            "    with dask_client(workers=1) as client:\n"
-            "        client.run(speak)\n"
-            "    print('ran')\n")
-    script = tmp_path / "speak.py"
-    script.write_text(code)
-    done = subprocess.run([sys.executable, str(script)], cwd=ROOT, capture_output=True,
-                          text=True, timeout=300, env=dict(os.environ, PYTHONPATH=str(ROOT)))
-    assert done.returncode == 0 and done.stdout == "ran\n", done.stderr[-2000:]
+    speak = ("import logging\n"
+             "def speak():\n"
+             "    log = logging.getLogger('distributed.worker')\n"
+             "    try:\n"
+             "        raise OSError('stream closed')\n"
+             "    except OSError:\n"
+             "        log.exception('Failed to communicate with scheduler during heartbeat.')\n"
+             "    log.error('another worker error')\n")
+    done = _program(tmp_path, "    with dask_client(workers=1) as client:\n"
+                              "        client.run(speak)\n"
+                              "    print('ran')\n", before=speak)
+    assert done.stdout == "ran\n", done.stderr[-2000:]
     assert "another worker error" in done.stderr
     assert "during heartbeat" not in done.stderr and "Traceback" not in done.stderr, done.stderr

@@ -41,7 +41,25 @@ def test_the_state_cannot_be_written_through_the_session() -> None:
     with pytest.raises(ValueError, match="read-only"):
         agent = next(iter(s.state.fatigue.v))
         s.state.fatigue.v[agent][...] = 1.0
+    structure = s.state.structure
+    with pytest.raises(TypeError):
+        structure.order["cobot"] = ()  # type: ignore[index]
+    with pytest.raises(AttributeError):
+        structure.order["cobot"].append("x")  # type: ignore[attr-defined]
+    with pytest.raises(TypeError):
+        s.betas["cobot"]["effort"] = 9.0  # type: ignore[index]
     assert not s.finished and s.clock == 0.0
+
+
+def test_a_start_that_names_no_task_is_refused() -> None:
+    """A start's tasks are checked one by one (review: a `None` among them ran under the key
+    None while the event's own `task` was left pending)."""
+    from compiler.execution.events import ReplayError
+
+    s = frame_session()
+    with pytest.raises(ReplayError, match="not in the plan"):
+        s.emit({"t": 0.0, "type": "start", "tasks": [None], "task": "feed_SP"})
+    assert all(r.status is Status.PENDING for r in s.runs.values()) and None not in s.runs
 
 
 def test_a_transition_leaves_the_state_it_was_given_as_it_was() -> None:

@@ -102,11 +102,11 @@ class Session:
     messages: _Read[tuple[str, ...]] = _Read("state")
     cycle: _Read[int] = _Read("state")
     cycle_starts: _Read[tuple[float, ...]] = _Read("state")
-    preds: _Read[dict[str, tuple[str, ...]]] = _Read("state", "structure")
-    succs: _Read[dict[str, list[str]]] = _Read("state", "structure")
-    groups: _Read[dict[str, tuple[str, ...]]] = _Read("state", "structure")
-    order: _Read[dict[str, list[str]]] = _Read("state", "structure")
-    gesture_by: _Read[dict[str, str | None]] = _Read("state", "structure")
+    preds: _Read[Mapping[str, tuple[str, ...]]] = _Read("state", "structure")
+    succs: _Read[Mapping[str, tuple[str, ...]]] = _Read("state", "structure")
+    groups: _Read[Mapping[str, tuple[str, ...]]] = _Read("state", "structure")
+    order: _Read[Mapping[str, tuple[str, ...]]] = _Read("state", "structure")
+    gesture_by: _Read[Mapping[str, str | None]] = _Read("state", "structure")
 
     def __init__(
         self,

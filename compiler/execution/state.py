@@ -51,7 +51,9 @@ class RunContext:
         if cycles < 1:
             raise ValueError("a run has at least one cycle")
         return RunContext(plan, plan.graph(), RunFatigue(plan, plan.fatigue_models()),
-                          MappingProxyType(plan.betas()), cycles, sim, seed, replan)
+                          MappingProxyType({a: MappingProxyType(b) for a, b in
+                                            plan.betas().items()}),
+                          cycles, sim, seed, replan)
 
 
 @dataclass(frozen=True)

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
+from types import MappingProxyType
 
 from compiler.andor.graph import AndOrGraph
 from compiler.execution.allocation import Allocation
@@ -24,13 +25,15 @@ from compiler.plan.model import Plan
 
 @dataclass(frozen=True)
 class TaskStructure:
-    preds: dict[str, tuple[str, ...]]
-    succs: dict[str, list[str]]
-    groups: dict[str, tuple[str, ...]]
+    """Read-only all the way down (a run's frozen state holds it)."""
+
+    preds: Mapping[str, tuple[str, ...]]
+    succs: Mapping[str, tuple[str, ...]]
+    groups: Mapping[str, tuple[str, ...]]
     """task -> the group it starts with (itself alone, or its `together`)."""
-    order: dict[str, list[str]]
+    order: Mapping[str, tuple[str, ...]]
     """agent -> its tasks in the order it takes them (by planned start, then plan order)."""
-    gesture_by: dict[str, str | None]
+    gesture_by: Mapping[str, str | None]
     """task -> the worker whose gesture ends it (None: it ends by itself)."""
 
     @staticmethod
@@ -64,7 +67,10 @@ class TaskStructure:
             return None
 
         gesture_by = {t: gesturer(t) for t in allocation.tasks}
-        return TaskStructure(preds, succs, groups, order, gesture_by)
+        return TaskStructure(
+            MappingProxyType(preds), MappingProxyType({t: tuple(s) for t, s in succs.items()}),
+            MappingProxyType(groups), MappingProxyType({a: tuple(ts) for a, ts in order.items()}),
+            MappingProxyType(gesture_by))
 
     def projection(self, runs: Mapping[str, TaskRun], now: float
                    ) -> dict[str, tuple[float, float]]:

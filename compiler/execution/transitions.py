@@ -46,8 +46,13 @@ def traced(context: RunContext, state: RunState, event: Event) -> tuple[RunState
     return handler(context, replace(state, clock=t, fatigue=fatigue), event), curves
 
 
-def _run(state: RunState, event: Event, *allowed: Status, task: object = None) -> TaskRun:
-    task = event.get("task") if task is None else task
+_THE_EVENTS = object()
+"""`_run`'s default: the task the event names (a start's tasks are given one by one)."""
+
+
+def _run(state: RunState, event: Event, *allowed: Status, task: object = _THE_EVENTS
+         ) -> TaskRun:
+    task = event.get("task") if task is _THE_EVENTS else task
     run = state.runs.get(task) if isinstance(task, str) else None
     if run is None or (allowed and run.status not in allowed):
         stands = "not in the plan" if run is None else run.status.value
