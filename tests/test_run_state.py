@@ -52,13 +52,16 @@ def test_the_state_cannot_be_written_through_the_session() -> None:
 
 
 def test_a_start_that_names_no_task_is_refused() -> None:
-    """A start's tasks are checked one by one (review: a `None` among them ran under the key
-    None while the event's own `task` was left pending)."""
+    """An event is read as its model before it changes anything, and a start's tasks are
+    checked one by one (review: a `None` among them ran under the key None while the event's
+    own `task` was left pending)."""
     from compiler.execution.events import ReplayError
 
     s = frame_session()
+    with pytest.raises(ReplayError, match=r"event 0 \(start\): tasks.0: Input should be a valid"):
+        s.emit({"t": 0.0, "type": "start", "tasks": [None]})
     with pytest.raises(ReplayError, match="not in the plan"):
-        s.emit({"t": 0.0, "type": "start", "tasks": [None], "task": "feed_SP"})
+        s.emit({"t": 0.0, "type": "start", "tasks": ["no_such_task"]})
     assert all(r.status is Status.PENDING for r in s.runs.values()) and None not in s.runs
 
 
