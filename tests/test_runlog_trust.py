@@ -79,6 +79,10 @@ def test_a_seed_changed_by_hand_is_refused_at_the_first_event_it_changes(
     ("t", float("nan"), "is not a finite number of seconds"),
     ("t", 1e9, "the run makes"),
     ("by", "root", "'by' is 'root', none of sim, manual"),
+    # a key the event type does not have, or one of the wrong kind, is named (an extra key was
+    # "the run makes 'ack ... at 31.017 s' here, not 'ack ... at 31.017 s'": the same words)
+    ("colour", "red", "colour: Extra inputs are not permitted"),
+    ("task", 7, "task: Input should be a valid string"),
 ])
 def test_an_event_edited_by_hand_is_refused(tmp_path: Path, killed: list[dict[str, Any]],
                                             field: str, value: Any, said: str) -> None:

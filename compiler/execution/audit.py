@@ -17,7 +17,7 @@ import json
 import math
 from typing import Any
 
-from compiler.execution import clockwork
+from compiler.execution import clockwork, transitions
 from compiler.execution.events import Event
 from compiler.execution.state import RunContext, RunState
 
@@ -40,6 +40,9 @@ def logged_event_problem(context: RunContext, state: RunState, event: Event) -> 
     by = event.get("by")
     if by is not None and by not in SOURCES:
         return f"'by' is {by!r}, none of {', '.join(SOURCES)}"
+    shape = transitions.shape_problem(event)
+    if shape is not None:
+        return shape
     kind = event.get("type")
     if state.replan_pending is not None:
         task, agent = state.replan_pending

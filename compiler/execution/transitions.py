@@ -57,10 +57,25 @@ def typed_event(event: Event) -> Any:
     try:
         return stream.STREAM.validate_python(event)
     except ValidationError as error:
-        first = error.errors()[0]
-        where = ".".join(str(part) for part in first["loc"][1:]) or "the event"
-        raise ReplayError(f"event {event.get('n')} ({kind}): {where}: {first['msg']}"
-                          ) from None
+        raise ReplayError(f"event {event.get('n')} ({kind}): {_first(error)}") from None
+
+
+def shape_problem(event: Event) -> str | None:
+    """Why `event` is no event of its type (a key missing, one too many, a value of the wrong
+    kind), in one line; None when it is one."""
+    if event.get("type") not in _HANDLERS:
+        return f"unknown event type {event.get('type')!r}"
+    try:
+        stream.STREAM.validate_python(event)
+    except ValidationError as error:
+        return _first(error)
+    return None
+
+
+def _first(error: ValidationError) -> str:
+    first = error.errors()[0]
+    where = ".".join(str(part) for part in first["loc"][1:]) or "the event"
+    return f"{where}: {first['msg']}"
 
 
 def _run(state: RunState, event: Any, task: str, *allowed: Status) -> TaskRun:
