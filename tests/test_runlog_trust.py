@@ -17,7 +17,7 @@ from typing import Any
 import pytest
 from exec_fixtures import as_plan, fake_replan, frame_plan
 
-from compiler.execution.events import WorkerSim
+from compiler.execution.events import ReplayError, WorkerSim
 from compiler.execution.runlog import RunLogError, open_run
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -92,6 +92,41 @@ def test_an_event_edited_by_hand_is_refused(tmp_path: Path, killed: list[dict[st
     with pytest.raises(RunLogError, match="does not fit the plan") as caught:
         _resume(tmp_path, edited)
     assert said in str(caught.value)
+
+
+@pytest.mark.parametrize(("weights", "said"), [
+    ({"cobot": {"complexity": 1.0}}, "weights.cobot.dexterity: Field required"),
+    ({"cobot": {"complexity": 1.0, "dexterity": 1.0, "efort": 1.0}}, "weights.cobot.effort"),
+    ({"cobot": {"complexity": 1.0, "dexterity": -1.0, "effort": 1.0}},
+     "weights.cobot.dexterity: Input should be greater than or equal to 0"),
+    ({"ghost": {"complexity": 1.0, "dexterity": 1.0, "effort": 1.0}},
+     "weights for ghost, not an agent of the plan"),
+])
+def test_an_adopted_what_if_with_betas_no_run_has_is_refused(
+        tmp_path: Path, killed: list[dict[str, Any]], weights: dict[str, Any], said: str
+) -> None:
+    """A what-if's betas are every term's, finite, not negative, for agents of the plan (review:
+    a partial or misspelt set resumed, then failed at the next what-if with a KeyError)."""
+    session = _resumed_session(tmp_path, killed)
+    assert session.replan is not None
+    answer = session.what_if({"cobot": {"complexity": 1.0, "dexterity": 2.0, "effort": 1.0}})
+    assert answer is not None
+    good = session.adopt(answer, {"cobot": {"complexity": 1.0, "dexterity": 2.0, "effort": 1.0}})
+    edited = [*killed, dict(good, weights=weights)]
+    with pytest.raises(RunLogError, match="does not fit the plan") as caught:
+        _resume(tmp_path, edited)
+    assert said in str(caught.value)
+    with pytest.raises(ReplayError, match="weights"):  # nor is a live one logged
+        session.emit({**good, "weights": weights})
+
+
+def _resumed_session(tmp_path: Path, records: list[dict[str, Any]]) -> Any:
+    """A session (with no log) where the killed run stood."""
+    from compiler.execution.session import Session
+
+    session = Session(PLAN, sim=SIM, seed=records[0]["seed"], replan=REPLAN)
+    session.replay(records[1:])
+    return session
 
 
 def test_the_command_refuses_such_a_log_in_one_line(tmp_path: Path) -> None:

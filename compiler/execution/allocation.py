@@ -32,14 +32,6 @@ class Allocation:
                 "cost": self.cost, "makespan": self.makespan}
 
     @staticmethod
-    def from_event(event: Mapping[str, Any]) -> Allocation:
-        return Allocation(
-            tuple(event["chosen"]),
-            {t: (str(p[0]), float(p[1]), float(p[2])) for t, p in event["assignment"].items()},
-            event.get("cost"), event.get("makespan"),
-        )
-
-    @staticmethod
     def of_plan(plan: Plan) -> Allocation:
         """The allocation the plan file gives."""
         placed = {t.name: (t.agent, float(t.start), float(t.end)) for t in plan.tasks

@@ -44,7 +44,7 @@ from compiler.execution.events import (
 )
 from compiler.execution.state import RunContext, RunState, Weights, initial_state
 from compiler.execution.structure import TaskStructure
-from compiler.execution.transitions import traced
+from compiler.execution.transitions import traced, typed_event
 from compiler.plan.model import Plan
 
 T = TypeVar("T")
@@ -220,8 +220,10 @@ class Session:
         return self._next
 
     def emit(self, event: Event) -> Event:
-        """Log an event, then apply it (the log never lags the state)."""
+        """Log an event, then apply it (the log never lags the state); an event of the wrong
+        shape (a caller's what-if with a beta missing) is refused before it is logged."""
         event = {"n": len(self.events), **{k: v for k, v in event.items() if k != "n"}}
+        typed_event(event)
         if self.log is not None:
             self.log.append(event)
         self._apply(event)

@@ -18,6 +18,7 @@ from compiler.base.models import FileModel
 from compiler.execution.events import Event
 
 Seconds = Annotated[float, Field(ge=0.0, allow_inf_nan=False)]
+Beta = Annotated[float, Field(ge=0.0, allow_inf_nan=False)]
 Fatigue = dict[str, Annotated[float, Field(ge=0.0, le=1.0)]]
 By = Literal["sim", "manual"]
 
@@ -76,12 +77,23 @@ class Accept(_Event):
     by: By
 
 
+class Betas(FileModel):
+    """An agent's betas of eq. (7) in an adopted what-if: every term's, each finite and not
+    negative (a log edited to a partial or misspelt set resumed, then failed at the next
+    what-if)."""
+
+    complexity: Beta
+    dexterity: Beta
+    effort: Beta
+
+
 class Replan(_Event):
     type: Literal["replan"]
     reason: Literal["reject", "what-if"]
     task: str | None = None
     agent: str | None = None
-    weights: dict[str, dict[str, float]] | None = None
+    weights: dict[str, Betas] | None = None
+    """agent -> its betas from now on (a what-if); agents absent keep theirs."""
     chosen: list[str]
     assignment: dict[str, tuple[str, Seconds, Seconds]]
     """task -> [agent, start, end] from now on."""

@@ -52,8 +52,8 @@ def traced(context: RunContext, state: RunState, event: Event) -> tuple[RunState
 def typed_event(event: Event) -> Any:
     """The event as its model (ReplayError, in one line, for one that is none)."""
     kind = event.get("type")
-    if kind not in _HANDLERS:
-        raise ReplayError(f"unknown event type '{kind}'")
+    if not isinstance(kind, str) or kind not in _HANDLERS:
+        raise ReplayError(f"unknown event type {kind!r}")
     try:
         return stream.STREAM.validate_python(event)
     except ValidationError as error:
@@ -63,8 +63,9 @@ def typed_event(event: Event) -> Any:
 def shape_problem(event: Event) -> str | None:
     """Why `event` is no event of its type (a key missing, one too many, a value of the wrong
     kind), in one line; None when it is one."""
-    if event.get("type") not in _HANDLERS:
-        return f"unknown event type {event.get('type')!r}"
+    kind = event.get("type")
+    if not isinstance(kind, str) or kind not in _HANDLERS:
+        return f"unknown event type {kind!r}"
     try:
         stream.STREAM.validate_python(event)
     except ValidationError as error:
@@ -137,7 +138,12 @@ def _on_reject(context: RunContext, state: RunState, event: stream.Reject) -> Ru
 
 
 def _on_replan(context: RunContext, state: RunState, event: stream.Replan) -> RunState:
-    weighted = with_weights(state, event.weights or {})
+    betas = {agent: b.model_dump() for agent, b in (event.weights or {}).items()}
+    unknown = sorted(set(betas) - set(state.weights))
+    if unknown:
+        raise ReplayError(f"event {event.n} (replan): weights for {', '.join(unknown)}, "
+                          "not an agent of the plan")
+    weighted = with_weights(state, betas)
     allocation = Allocation(tuple(event.chosen), dict(event.assignment), event.cost,
                             event.makespan)
     moved = with_allocation(context, weighted, allocation)

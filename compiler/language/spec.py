@@ -289,7 +289,8 @@ class Spec(_Model):
     @cached_property
     def task_by_name(self) -> dict[str, Task]:
         """Every task by its name: the AND/OR graph holds names and spans, the spec the
-        chains of skill uses the cost stage prices."""
+        chains of skill uses the cost stage prices. Cached: a copy of the spec that changes
+        its `assembly` (none does) must be validated anew, not `model_copy`'d."""
         found: dict[str, Task] = {}
         for task in self.tasks():
             found.setdefault(task.name, task)
