@@ -48,6 +48,8 @@ def test_the_state_cannot_be_written_through_the_session() -> None:
         structure.order["cobot"].append("x")  # type: ignore[attr-defined]
     with pytest.raises(TypeError):
         s.betas["cobot"]["effort"] = 9.0  # type: ignore[index]
+    with pytest.raises(TypeError):
+        s.allocation.tasks["feed_SP"] = ("operator", 0.0, 1.0)  # type: ignore[index]
     assert not s.finished and s.clock == 0.0
 
 

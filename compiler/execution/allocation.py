@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
+from types import MappingProxyType
 from typing import Any
 
 from compiler.plan.model import Plan
@@ -22,9 +23,12 @@ class Allocation:
 
     chosen: tuple[str, ...]
     tasks: Mapping[str, Pin]
-    """task -> (agent, start, end)"""
+    """task -> (agent, start, end), read-only (a run's frozen state holds it)"""
     cost: float | None = None
     makespan: float | None = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "tasks", MappingProxyType(dict(self.tasks)))
 
     def to_event(self) -> dict[str, Any]:
         return {"chosen": list(self.chosen),
