@@ -44,7 +44,7 @@ from compiler.execution.events import (
 )
 from compiler.execution.state import RunContext, RunState, Weights, initial_state
 from compiler.execution.structure import TaskStructure
-from compiler.execution.transitions import traced, typed_event
+from compiler.execution.transitions import Curves, traced
 from compiler.plan.model import Plan
 
 T = TypeVar("T")
@@ -142,9 +142,9 @@ class Session:
         """The run's state after its last event (frozen)."""
         return self._state
 
-    def _apply(self, event: Event) -> None:
-        """The one place the state changes: a transition, live or replayed."""
-        self._state, curves = traced(self.context, self._state, event)
+    def _commit(self, state: RunState, curves: Curves) -> None:
+        """The one place the state changes: to a transition's, live or replayed."""
+        self._state = state
         for agent, points in curves.items():
             self.history[agent].extend(points)
         self.now = max(self.now, self._state.clock)
@@ -220,13 +220,14 @@ class Session:
         return self._next
 
     def emit(self, event: Event) -> Event:
-        """Log an event, then apply it (the log never lags the state); an event of the wrong
-        shape (a caller's what-if with a beta missing) is refused before it is logged."""
+        """Log an event, then apply it (the log never lags the state). The transition is pure, so
+        it is made first: an event it refuses (a caller's what-if with a beta missing) is never
+        logged, and a log that cannot be written leaves the state as it was."""
         event = {"n": len(self.events), **{k: v for k, v in event.items() if k != "n"}}
-        typed_event(event)
+        state, curves = traced(self.context, self._state, event)
         if self.log is not None:
             self.log.append(event)
-        self._apply(event)
+        self._commit(state, curves)
         self.events.append(event)
         if self.on_event is not None:
             self.on_event(event)
@@ -242,7 +243,7 @@ class Session:
             problem = audit.logged_event_problem(self.context, self._state, event)
             if problem is not None:
                 raise ReplayError(f"event {event['n']} ({event.get('type')}): {problem}")
-            self._apply(event)
+            self._commit(*traced(self.context, self._state, event))
             self.events.append(event)
 
     # -- driving --------------------------------------------------------------------------------
