@@ -51,26 +51,32 @@ def traced(context: RunContext, state: RunState, event: Event) -> tuple[RunState
 
 def typed_event(event: Event) -> Any:
     """The event as its model (ReplayError, in one line, for one that is none)."""
-    kind = event.get("type")
-    if not isinstance(kind, str) or kind not in _HANDLERS:
-        raise ReplayError(f"unknown event type {kind!r}")
-    try:
-        return stream.STREAM.validate_python(event)
-    except ValidationError as error:
-        raise ReplayError(f"event {event.get('n')} ({kind}): {_first(error)}") from None
+    model, problem = _parsed(event)
+    if problem is not None:
+        raise ReplayError(problem if model is _UNKNOWN else
+                          f"event {event.get('n')} ({event.get('type')}): {problem}")
+    return model
 
 
 def shape_problem(event: Event) -> str | None:
     """Why `event` is no event of its type (a key missing, one too many, a value of the wrong
     kind), in one line; None when it is one."""
+    return _parsed(event)[1]
+
+
+_UNKNOWN = object()
+"""`_parsed`'s model for an event whose type is none a run knows."""
+
+
+def _parsed(event: Event) -> tuple[Any, str | None]:
+    """(the event's model, None), or (None or _UNKNOWN, why it has none)."""
     kind = event.get("type")
     if not isinstance(kind, str) or kind not in _HANDLERS:
-        return f"unknown event type {kind!r}"
+        return _UNKNOWN, f"unknown event type {kind!r}"
     try:
-        stream.STREAM.validate_python(event)
+        return stream.STREAM.validate_python(event), None
     except ValidationError as error:
-        return _first(error)
-    return None
+        return None, _first(error)
 
 
 def _first(error: ValidationError) -> str:
